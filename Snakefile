@@ -1,0 +1,31 @@
+# Replication of Yu, Guo, Xu, Zhang, Lin (2024), "A cascaded control strategy
+# for magneto-rheological dampers based on Hammerstein model", MSSP,
+# doi:10.1016/j.ymssp.2024.111748.  This file is a table of contents: one
+# include per stage; the science lives in src/mrcascade.
+#
+# Stages (rule files under workflow/rules/):
+#   common.smk          config validation, input checks, target lists
+#   data.smk            testbed calibration on measured data, the paper's data
+#                       protocol at room and high temperature, Table 1, Fig. 2,
+#                       recordings
+#   identification.smk  Hammerstein model and inverse network (next stage)
+#   simulation.smk      triple-step cascaded controller, Section 4 (next stages)
+#   experiments.smk     seat-suspension experiments, Section 5
+#   report.smk          replication report
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/data.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

@@ -1,0 +1,129 @@
+# Configuration of the replication of Yu, Guo, Xu, Zhang, Lin (2024),
+# "A cascaded control strategy for magneto-rheological dampers based on
+# Hammerstein model", Mech. Syst. Signal Process., doi:10.1016/j.ymssp.2024.111748.
+#
+# Every key is validated against workflow/schemas/config.schema.yaml when the
+# workflow loads; an unknown key, a wrong type or an out-of-range value stops
+# the run before any job starts.  Units are in the key names or the comments.
+# Choices the paper leaves open are listed in ERRATA.md with the key that
+# controls them.
+
+seed: 20240716            # base seed of every random draw (sensor noise, current programmes)
+
+measured:
+  # Real measurements of an MR damper (see resources/mr-damper-measured/README.md).
+  # Files: four whitespace-separated columns (s, mm, mm/s, N), named
+  # {amplitude}mm{frequency}Hz{current}A.txt with x for the decimal point.
+  calibration_dir: resources/mr-damper-measured/calibration   # fitted by the calibration
+  validation_dir: resources/mr-damper-measured/validation     # held out: only predicted
+  pattern: "*.txt"                                             # file glob inside both folders
+
+testbed:
+  # Initial values of the damper's modified Bouc-Wen model (Spencer et al. 1997)
+  # for the calibration, which fits the parameters listed in
+  # calibration.parameters and keeps the others.  These start values came from a
+  # fit of Spencer's published parameters (scaled to a 1.5 kN damper) to the
+  # measured data with n = 1; the calibrated values are in
+  # results/testbed/calibrated_testbed.json.  SI units.
+  damper:
+    alpha_a: 43000.0       # Bouc-Wen stiffness at 0 A [N/m]
+    alpha_b: 310000.0      # its current slope [N/(m A)]
+    c0_a: 1060.0           # post-yield damping at 0 A [N s/m]
+    c0_b: 7060.0           # its current slope [N s/(m A)]
+    c1_a: 14900.0          # pre-yield roll-off damping at 0 A [N s/m]
+    c1_b: 106000.0         # its current slope [N s/(m A)]
+    k0: 50.0               # stiffness in series with c0 [N/m]
+    k1: 1020.0             # accumulator stiffness [N/m]
+    f0: 0.0                # accumulator force at x = 0 (-k1 x0) [N]
+    gamma: 10500.0         # Bouc-Wen shape [1/m^n]
+    beta: 30.0             # Bouc-Wen shape [1/m^n]
+    A: 30.0                # Bouc-Wen scale [-] (kept fixed: A, alpha, gamma, beta are redundant)
+    n: 1.0                 # Bouc-Wen exponent [-]
+    i_sat: 200.0           # saturation current of alpha, c0, c1: p = p_a + p_b i_sat tanh(i/i_sat) [A]
+  driver:
+    time_constant_s: 0.005263  # commanded -> effective current lag [s] (Spencer's eta = 190 1/s)
+  force_dynamics:
+    # Second-order lag of the fluid and sensor chain.  Defaults: the paper's
+    # identified G(s) = 579800 / (s^2 + 671.5 s + 579900), eq. (1).
+    natural_frequency_rad_s: 761.51  # sqrt(579900) [rad/s]
+    damping_ratio: 0.44090 # 671.5 / (2 sqrt(579900)) [-]
+    dc_gain: 0.99983       # 579800 / 579900 [-]
+  thermal:
+    heat_capacity_J_K: 400.0  # damper body and fluid, about 0.8 kg of steel [J/K]
+    thermal_resistance_K_W: 3.0  # natural convection from a small damper body [K/W]
+    coil_resistance_ohm: 5.0  # at the reference temperature [ohm]
+    coil_temp_coeff_1_K: 0.00393  # copper [1/K]
+    ambient_C: 25.0        # room temperature [degC]
+    reference_C: 25.0      # temperature at which the damper parameters hold [degC]
+    yield_temp_coeff_1_K: 0.006  # yield term falls linearly by this per K [1/K]
+    viscous_temp_coeff_1_K: 0.015  # viscous terms fall as exp(-k dT) [1/K]
+    yield_floor: 0.05      # smallest yield factor [-]
+  sensors:
+    rate_Hz: 1000.0        # data-acquisition rate [Hz]
+    force_noise_N: 5.0     # load-cell noise, standard deviation [N]
+    force_offset_N: 3.0    # load-cell offset [N]
+    encoder_resolution_m: 5.0e-5  # draw-wire encoder quantization step [m]
+    velocity_cutoff_Hz: 50.0  # Butterworth low-pass on the differentiated displacement [Hz]
+  integration:
+    max_step_s: 2.0e-4     # largest internal Runge-Kutta step [s]
+    max_travel_m: 5.0e-6   # largest piston travel per internal step [m]
+
+calibration:
+  # Damper parameters fitted by least squares on the free-run force of every file
+  # in measured.calibration_dir (cost: sum over files of NRMSE^2).
+  parameters: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, n, i_sat]
+  bound_factor: 100.0        # positive parameters stay within [p0/f, p0*f] [-]
+  max_duration_s: 30.0       # each measured record is cut to its first 30 s [s]
+  max_nfev: 60               # largest number of optimiser iterations (cost evaluations)
+  tolerance: 1.0e-6          # ftol and xtol of scipy.optimize.least_squares [-]
+
+protocol:
+  sine:
+    # Section 2.1 / Table 1: sinusoidal strokes at constant currents, room temperature.
+    frequencies_Hz: [0.16, 0.38, 0.80, 1.66]
+    peak_speeds_m_s: [0.052, 0.131, 0.262, 0.524]  # Table 1's maximum piston speeds
+    # null: amplitude of each test = peak speed / (2 pi f), about 52 mm, which
+    # reproduces Table 1's speeds; a number [mm]: that amplitude for every test
+    # (Table 1 prints 20 mm, which would give 0.020-0.209 m/s).  See ERRATA.md.
+    amplitude_mm: null
+    currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    cycles: 3              # stroke cycles per test [-]
+  current_steps:
+    # Excitation of the force dynamics for the linear-block identification:
+    # random current steps while the piston moves at constant speed both ways.
+    speeds_m_s: [0.052, 0.131, 0.262]
+    amplitude_mm: 50.0     # constant-speed legs run from -50 to +50 mm [mm]
+    reversal_s: 0.02       # duration of each (half-cosine) velocity reversal [s]
+    duration_s: 6.0        # per test [s]
+    levels_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    hold_s: [0.02, 0.1]        # each level is held for a time drawn from this range [s]
+  heating:
+    # "1 A for 3 minutes" (Section 5(2)): a sinusoidal stroke at 1 A heats the
+    # damper through the thermal model; the hot protocol starts at the
+    # temperature reached.
+    current_A: 1.0
+    duration_s: 180.0
+    frequency_Hz: 0.38
+    peak_speed_m_s: 0.131
+  conditions: [room, hot]      # data sets generated (room: ambient; hot: after heating)
+
+characteristics:
+  # Operating point of Fig. 2 and Remark 3 at which the calibrated testbed is reported.
+  frequency_Hz: 0.38
+  peak_speed_m_s: 0.131
+  current_A: 1.0
+  cycles: 3
+  hot_reference_C: 125.0       # temperature of the literature force-drop comparison [degC]
+
+figures:
+  fig02_currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+  fig02_frequency_Hz: 0.38
+
+recordings:
+  # Views of the blueprint embedded in every .rrd file: title -> channels.
+  views:
+    "Force (N)": [force_N, force_true_N, force_damper_N]
+    "Displacement (m)": [displacement_m, displacement_true_m]
+    "Velocity (m/s)": [velocity_m_s, velocity_true_m_s]
+    "Current (A)": [current_cmd_A, current_eff_A]
+    "Temperature (degC)": [temperature_C]

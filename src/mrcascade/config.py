@@ -1,0 +1,87 @@
+"""Loading and validating the workflow configuration.
+
+The schema (``workflow/schemas/config.schema.yaml``) is the single statement of
+which keys exist, their types and ranges; :func:`validate_config` applies it
+and a few cross-field checks, and reports the first problem with the dotted
+key that holds it, e.g. ``config key protocol.sine.currents_A[3]: 2.5 is greater
+than the maximum of 2``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import jsonschema
+import yaml
+
+SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    """An invalid configuration; the message names the key."""
+
+
+def dotted(path) -> str:
+    out = ""
+    for part in path:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out or "<top level>"
+
+
+def load_schema(schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
+    return yaml.safe_load(Path(schema_path).read_text())
+
+
+def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
+    """Validate ``config`` against the schema and cross-field rules; return it unchanged.
+
+    Raises
+    ------
+    ConfigError
+        Naming the offending key (dotted path) and what is wrong with it.
+    """
+    schema = load_schema(schema_path)
+    validator = jsonschema.Draft202012Validator(schema)
+    errors = sorted(validator.iter_errors(config), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
+    if errors:
+        e = errors[0]
+        if e.validator == "additionalProperties":
+            known = set(e.schema.get("properties", {}))
+            unknown = sorted(set(e.instance) - known)
+            where = dotted(list(e.absolute_path) + [unknown[0]]) if unknown else dotted(e.absolute_path)
+            raise ConfigError(f"config key {where}: unknown key (allowed here: {', '.join(sorted(known))})")
+        if e.validator == "required":
+            raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
+        raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
+    sine = config["protocol"]["sine"]
+    if len(sine["frequencies_Hz"]) != len(sine["peak_speeds_m_s"]):
+        raise ConfigError(
+            "config key protocol.sine.peak_speeds_m_s: needs one speed per entry of protocol.sine.frequencies_Hz "
+            f"({len(sine['peak_speeds_m_s'])} given, {len(sine['frequencies_Hz'])} frequencies)"
+        )
+    lo, hi = config["protocol"]["current_steps"]["hold_s"]
+    if lo > hi:
+        raise ConfigError("config key protocol.current_steps.hold_s: the first (shortest hold) exceeds the second")
+    fig_f = config["figures"]["fig02_frequency_Hz"]
+    if not any(abs(fig_f - f) < 1e-12 for f in sine["frequencies_Hz"]):
+        raise ConfigError(f"config key figures.fig02_frequency_Hz: {fig_f} is not one of protocol.sine.frequencies_Hz")
+    missing = [i for i in config["figures"]["fig02_currents_A"] if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])]
+    if missing:
+        raise ConfigError(f"config key figures.fig02_currents_A: {missing} not in protocol.sine.currents_A")
+    return config
+
+
+def load_config(path: str | os.PathLike, *overrides: str | os.PathLike) -> dict:
+    """Read a YAML config, deep-merge override files over it (as Snakemake does), validate."""
+    config = yaml.safe_load(Path(path).read_text())
+    for o in overrides:
+        config = deep_merge(config, yaml.safe_load(Path(o).read_text()) or {})
+    return validate_config(config)
+
+
+def deep_merge(base: dict, update: dict) -> dict:
+    out = dict(base)
+    for k, v in update.items():
+        out[k] = deep_merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out

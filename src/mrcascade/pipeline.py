@@ -1,0 +1,138 @@
+"""File-level entry points, one per workflow rule.
+
+Each function reads its inputs, calls the science in the package, and writes
+its outputs atomically; the workflow's scripts only unpack Snakemake's
+objects and call one of these.  They are usable (and tested) without Snakemake.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+from pathlib import Path
+
+import pandas as pd
+
+from . import figures, tables
+from .data import atomic_path, read_measured_dir, read_parquet, write_parquet
+from .protocol import generate_protocol, heat_testbed
+from .recording import write_recording
+from .testbed.calibration import CalibrationSettings, calibrate
+from .testbed.params import as_dict
+from .testbed.rig import Testbed
+
+log = logging.getLogger(__name__)
+
+
+def _write_json(obj: dict, path: str | os.PathLike) -> None:
+    tmp = atomic_path(path)
+    Path(tmp).write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, path)
+
+
+def calibrate_testbed(
+    data_dir: str, pattern: str, testbed_cfg: dict, calibration_cfg: dict,
+    testbed_out: str, table_out: str, md_out: str, fit_out: str,
+) -> None:  # fmt: skip
+    """Fit the testbed's damper to the measured files; write testbed, table and fit series."""
+    data = read_measured_dir(data_dir, pattern)
+    base = Testbed.from_config(testbed_cfg)
+    settings = CalibrationSettings.from_mapping(calibration_cfg)
+    log.info("calibrating %s on %d files of %s", settings.parameters, len(data.test_ids), data_dir)
+    result = calibrate(base, data, settings)
+    table = result.table
+    summary = {
+        "files": len(table),
+        "nrmse_median": float(table["nrmse"].median()),
+        "nrmse_max": float(table["nrmse"].max()),
+        "cost_initial": result.cost_initial,
+        "cost_final": result.cost_final,
+        "evaluations": result.nfev,
+        "wall_time_s": result.wall_time_s,
+        "optimiser_message": result.message,
+        "fitted_parameters": list(settings.parameters),
+        "initial_damper": as_dict(result.initial),
+    }
+    log.info("calibration summary: %s", summary)
+    result.testbed.save(testbed_out, {"calibration": summary})
+    notes = (
+        f"Free-run force NRMSE = RMS(force error)/RMS(measured force) per file; median "
+        f"{summary['nrmse_median']:.2%}, worst {summary['nrmse_max']:.2%} over {summary['files']} files "
+        f"(before calibration: median {table['nrmse_initial'].median():.2%})."
+    )
+    tables.write_table(table, table_out, md_out, "Testbed calibration on measured data", notes)
+    tmp = atomic_path(fit_out)
+    result.fit.to_parquet(tmp, index=False)
+    os.replace(tmp, fit_out)
+
+
+def heat(testbed_path: str, heating_cfg: dict, seed: int, data_out: str, state_out: str) -> None:
+    """Run the heating programme; write its data and the hot state (temperature reached)."""
+    testbed = Testbed.load(testbed_path)
+    result = heat_testbed(testbed, heating_cfg, seed)
+    state = tables.heating_state(result, heating_cfg)
+    log.info("heating: %s", state)
+    write_parquet(result.data, data_out)
+    _write_json(state, state_out)
+
+
+def generate(testbed_path: str, hot_state_path: str | None, protocol_cfg: dict, condition: str, seed: int, out: str):
+    """Generate the protocol's data at ``condition`` (room: ambient start; hot: heated start)."""
+    testbed = Testbed.load(testbed_path)
+    if condition == "hot":
+        if hot_state_path is None:
+            raise ValueError("the hot condition needs the hot state of the heating run")
+        T0 = json.loads(Path(hot_state_path).read_text())["final_temperature_C"]
+    else:
+        T0 = testbed.thermal.ambient_C
+    data = generate_protocol(testbed, protocol_cfg, condition, seed, T0)
+    log.info("%s: %d tests, %d samples, start temperature %.2f degC", condition, len(data.test_ids), len(data.frame), T0)
+    write_parquet(data, out)
+
+
+def record(data_path: str, views: dict, out: str) -> None:
+    """Write every channel of a data set to a rerun recording with an embedded blueprint."""
+    data = read_parquet(data_path)
+    write_recording(data.frame, out, application_id=f"mrcascade-{Path(out).stem}", views=views)
+
+
+def validate_measured(testbed_path: str, data_dir: str, pattern: str, calibration_files: list[str], csv: str, md: str):
+    """Free-run NRMSE of the calibrated testbed on every file of the validation folder."""
+    testbed = Testbed.load(testbed_path)
+    data = read_measured_dir(data_dir, pattern)
+    table = tables.measured_validation(testbed, data, calibration_files)
+    held_out = table[~table["in_calibration"]]
+    notes = (
+        f"{len(table)} files from {data_dir}; {len(held_out)} not used by the calibration. "
+        f"Median NRMSE {table['nrmse_testbed'].median():.2%}, worst {table['nrmse_testbed'].max():.2%}."
+    )
+    tables.write_table(table, csv, md, "Testbed against measured validation data", notes)
+
+
+def table1(data_path: str, reference_path: str, csv: str, md: str) -> None:
+    room = read_parquet(data_path)
+    table = tables.table1(room, tables.read_reference_values(reference_path))
+    tables.write_table(
+        table, csv, md, "Table 1: input signals",
+        "Amplitude and maximum speed measured on the generated room-temperature data (median over currents); "
+        "*_paper: as printed in the paper's Table 1.",
+    )  # fmt: skip
+
+
+def testbed_characteristics(testbed_path: str, hot_state_path: str, room_path: str, reference_path: str,
+                            cfg: dict, csv: str, md: str) -> None:  # fmt: skip
+    testbed = Testbed.load(testbed_path)
+    heating = json.loads(Path(hot_state_path).read_text())
+    table = tables.testbed_characteristics(
+        testbed, heating, read_parquet(room_path), cfg, tables.read_reference_values(reference_path)
+    )
+    tables.write_table(table, csv, md, "Calibrated testbed at the paper's operating point")
+
+
+def fig02(data_path: str, frequency_Hz: float, currents_A: list[float], paths: list[str]) -> None:
+    figures.fig02(read_parquet(data_path), frequency_Hz, currents_A, paths)
+
+
+def calibration_fit_figure(fit_path: str, table_path: str, paths: list[str]) -> None:
+    figures.calibration_fit(pd.read_parquet(fit_path), pd.read_csv(table_path), paths)

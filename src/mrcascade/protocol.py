@@ -1,0 +1,106 @@
+"""The paper's data protocol (Section 2.1, Table 1) on the virtual testbed.
+
+* Sinusoidal strokes at the Table 1 frequencies and constant currents 0-1 A.
+* Random current steps at constant piston speed in both directions, which
+  excite the force-response dynamics that the sinusoids cannot reveal.
+* The heating run ("1 A for 3 minutes", Section 5(2)), whose final
+  temperature starts the hot protocol.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .data import DamperData
+from .signals import Excitation, current_step_test, sine_stroke
+from .testbed.rig import Testbed
+
+
+def sine_test_id(frequency_Hz: float, current_A: float) -> str:
+    return f"sine_f{frequency_Hz:.2f}Hz_i{current_A:.2f}A"
+
+
+def step_test_id(speed_m_s: float) -> str:
+    return f"steps_v{speed_m_s:.3f}ms"
+
+
+def sine_amplitude_m(frequency_Hz: float, peak_speed_m_s: float, amplitude_mm: float | None) -> float:
+    """Stroke amplitude [m]: ``peak_speed/(2 pi f)``, or ``amplitude_mm`` when it is given."""
+    if amplitude_mm is None:
+        return peak_speed_m_s / (2 * math.pi * frequency_Hz)
+    return amplitude_mm * 1e-3
+
+
+def sine_excitations(sine_cfg: dict, rate_Hz: float) -> list[Excitation]:
+    """The Table 1 tests: every frequency at every current (``protocol.sine`` config block)."""
+    out = []
+    for f, v in zip(sine_cfg["frequencies_Hz"], sine_cfg["peak_speeds_m_s"]):
+        amp = sine_amplitude_m(f, v, sine_cfg["amplitude_mm"])
+        for i in sine_cfg["currents_A"]:
+            out.append(sine_stroke(sine_test_id(f, i), f, amp, i, sine_cfg["cycles"], rate_Hz))
+    return out
+
+
+def current_step_excitations(steps_cfg: dict, rate_Hz: float, seed: int) -> list[Excitation]:
+    """Random current steps at each constant piston speed (``protocol.current_steps`` block)."""
+    out = []
+    for k, v in enumerate(steps_cfg["speeds_m_s"]):
+        rng = np.random.default_rng([seed, 1, k])
+        out.append(
+            current_step_test(
+                step_test_id(v), v, steps_cfg["amplitude_mm"] * 1e-3, steps_cfg["reversal_s"],
+                steps_cfg["duration_s"], steps_cfg["levels_A"], tuple(steps_cfg["hold_s"]), rate_Hz, rng,
+            )
+        )  # fmt: skip
+    return out
+
+
+def protocol_excitations(protocol_cfg: dict, rate_Hz: float, seed: int) -> list[Excitation]:
+    return sine_excitations(protocol_cfg["sine"], rate_Hz) + current_step_excitations(
+        protocol_cfg["current_steps"], rate_Hz, seed
+    )
+
+
+def generate_protocol(
+    testbed: Testbed, protocol_cfg: dict, condition: str, seed: int, initial_temperature_C: float
+) -> DamperData:
+    """Testbed-like data of the whole protocol; every test starts at ``initial_temperature_C`` [degC]."""
+    exc = protocol_excitations(protocol_cfg, testbed.sensors.rate_Hz, seed)
+    return testbed.run(exc, condition, seed, initial_temperature_C)
+
+
+@dataclass(frozen=True)
+class HeatingResult:
+    data: DamperData
+    initial_temperature_C: float
+    final_temperature_C: float
+    mean_mechanical_power_W: float
+    mean_joule_power_W: float
+
+
+def heating_excitation(heating_cfg: dict, rate_Hz: float) -> Excitation:
+    f = heating_cfg["frequency_Hz"]
+    amp = heating_cfg["peak_speed_m_s"] / (2 * math.pi * f)
+    cycles = heating_cfg["duration_s"] * f
+    return sine_stroke("heating", f, amp, heating_cfg["current_A"], cycles, rate_Hz, kind="heating")
+
+
+def heat_testbed(testbed: Testbed, heating_cfg: dict, seed: int) -> HeatingResult:
+    """Run the heating programme from ambient; the temperature follows from the thermal model."""
+    exc = heating_excitation(heating_cfg, testbed.sensors.rate_Hz)
+    data = testbed.run([exc], "heating", seed, testbed.thermal.ambient_C)
+    f = data.frame
+    th = testbed.thermal
+    T = f["temperature_C"].to_numpy()
+    i = f["current_eff_A"].to_numpy()
+    r_coil = th.coil_resistance_ohm * (1 + th.coil_temp_coeff_1_K * (T - th.reference_C))
+    return HeatingResult(
+        data,
+        float(T[0]),
+        float(T[-1]),
+        float(np.mean(f["force_damper_N"].to_numpy() * f["velocity_true_m_s"].to_numpy())),
+        float(np.mean(i * i * r_coil)),
+    )

@@ -1,0 +1,194 @@
+"""Tables of the replication: computed from pipeline outputs, written as CSV and Markdown.
+
+Every number in a table is computed here from data the pipeline produced;
+the paper's and the literature's numbers are read from
+``resources/reference_values.csv`` and printed beside ours, never used to
+compute anything.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .data import DamperData, atomic_path
+from .metrics import nrmse
+from .protocol import HeatingResult, sine_amplitude_m
+from .signals import sine_stroke
+from .testbed.calibration import excitations_from_measured
+from .testbed.rig import Testbed
+
+FLOAT_FORMAT = "%.6g"
+
+
+def read_reference_values(path: str | os.PathLike) -> pd.DataFrame:
+    """The paper's and literature's numbers, indexed by ``id``."""
+    ref = pd.read_csv(path)
+    required = {"id", "source", "location", "quantity", "unit", "value"}
+    missing = required - set(ref.columns)
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {sorted(missing)}")
+    if ref["id"].duplicated().any():
+        raise ValueError(f"{path}: duplicated id(s) {sorted(ref.loc[ref['id'].duplicated(), 'id'])}")
+    return ref.set_index("id")
+
+
+def reference(ref: pd.DataFrame, key: str) -> float:
+    """One reference value, NaN when the reference file has no such row."""
+    return float(ref.loc[key, "value"]) if key in ref.index else math.nan
+
+
+def to_markdown(df: pd.DataFrame, title: str | None = None, notes: str | None = None) -> str:
+    """A GitHub-flavoured Markdown table with the same number formatting as the CSV."""
+
+    def fmt(v) -> str:
+        if isinstance(v, float | np.floating):
+            return "" if math.isnan(v) else FLOAT_FORMAT % v
+        return str(v)
+
+    lines = []
+    if title:
+        lines += [f"# {title}", ""]
+    lines.append("| " + " | ".join(map(str, df.columns)) + " |")
+    lines.append("|" + "|".join(" --- " for _ in df.columns) + "|")
+    for row in df.itertuples(index=False):
+        lines.append("| " + " | ".join(fmt(v) for v in row) + " |")
+    if notes:
+        lines += ["", notes]
+    return "\n".join(lines) + "\n"
+
+
+def write_table(
+    df: pd.DataFrame, csv_path: str | os.PathLike, md_path: str | os.PathLike | None = None,
+    title: str | None = None, notes: str | None = None,
+) -> None:  # fmt: skip
+    """Write ``df`` as CSV (fixed float format) and optionally Markdown, each atomically."""
+    tmp = atomic_path(csv_path)
+    df.to_csv(tmp, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+    os.replace(tmp, csv_path)
+    if md_path is not None:
+        tmp = atomic_path(md_path)
+        Path(tmp).write_text(to_markdown(df, title, notes))
+        os.replace(tmp, md_path)
+
+
+# --------------------------------------------------------------------------- Table 1
+
+
+def table1(room: DamperData, ref: pd.DataFrame) -> pd.DataFrame:
+    """Per stroke frequency: amplitude and maximum piston speed measured on the generated
+    sinusoidal tests (median over the currents), beside Table 1 of the paper.
+
+    Amplitude: half the peak-to-peak measured displacement [mm].  Maximum
+    speed: largest |measured velocity| [m/s] (encoder and filtered derivative,
+    as the rig would report it).
+    """
+    sine = room.frame[room.frame["kind"] == "sine"]
+    rows = []
+    for f, group in sine.groupby("frequency_Hz", sort=True):
+        amps, speeds = [], []
+        for _, test in group.groupby("test_id", sort=False):
+            x = test["displacement_m"].to_numpy()
+            amps.append(0.5 * (x.max() - x.min()) * 1e3)
+            speeds.append(np.abs(test["velocity_m_s"].to_numpy()).max())
+        key = f"f{f:.2f}"
+        rows.append(
+            {
+                "frequency_Hz": f,
+                "amplitude_mm": float(np.median(amps)),
+                "amplitude_mm_paper": reference(ref, f"table1_amplitude_{key}"),
+                "max_speed_m_s": float(np.median(speeds)),
+                "max_speed_m_s_paper": reference(ref, f"table1_speed_{key}"),
+                "tests": len(amps),
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- measured validation
+
+
+def measured_validation(testbed: Testbed, data: DamperData, calibration_files: list[str]) -> pd.DataFrame:
+    """Free-run NRMSE of the testbed's force on every measured file (whole records)."""
+    calibrated = {Path(f).name for f in calibration_files}
+    excitations = excitations_from_measured(data)
+    sim = testbed.respond(excitations).frame
+    rows = []
+    for exc in excitations:
+        model = sim.loc[sim["test_id"] == exc.test_id, "force_true_N"].to_numpy()
+        measured = data.test(exc.test_id)["force_N"].to_numpy()
+        rows.append(
+            {
+                "file": f"{exc.test_id}.txt",
+                "amplitude_mm": exc.meta["amplitude_m"] * 1e3,
+                "frequency_Hz": exc.meta["frequency_Hz"],
+                "current_A": exc.meta["current_level_A"],
+                "nrmse_testbed": nrmse(model, measured),
+                "in_calibration": f"{exc.test_id}.txt" in calibrated,
+            }
+        )
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- testbed characteristics
+
+
+def _last_cycle_peaks(testbed: Testbed, cfg: dict, temperature_C: float) -> tuple[float, float]:
+    f = cfg["frequency_Hz"]
+    amp = sine_amplitude_m(f, cfg["peak_speed_m_s"], None)
+    exc = sine_stroke("characteristic", f, amp, cfg["current_A"], cfg["cycles"], testbed.sensors.rate_Hz)
+    frame = testbed.respond([exc], temperature_C).frame
+    last = frame[frame["time_s"] >= frame["time_s"].iloc[-1] - 1.0 / f]
+    force = last["force_true_N"].to_numpy()
+    return float(force.max()), float(force.min())
+
+
+def testbed_characteristics(
+    testbed: Testbed, heating: dict, room: DamperData, cfg: dict, ref: pd.DataFrame
+) -> pd.DataFrame:
+    """Operating-point figures of the calibrated testbed beside the paper and the literature.
+
+    ``heating`` is the hot state written by the heating rule (``final_temperature_C``...).
+    Peak forces are noise-free, over the last stroke cycle, each test starting at
+    the stated temperature; force drops are relative falls of the positive peak.
+    """
+    f, v, i = cfg["frequency_Hz"], cfg["peak_speed_m_s"], cfg["current_A"]
+    T_room = testbed.thermal.ambient_C
+    T_hot = float(heating["final_temperature_C"])
+    T_ref = float(cfg["hot_reference_C"])
+    room_pos, room_neg = _last_cycle_peaks(testbed, cfg, T_room)
+    hot_pos, _ = _last_cycle_peaks(testbed, cfg, T_hot)
+    ref_pos, _ = _last_cycle_peaks(testbed, cfg, T_ref)
+    generated = room.frame[
+        (room.frame["kind"] == "sine")
+        & np.isclose(room.frame["frequency_Hz"], f)
+        & np.isclose(room.frame["current_level_A"], i)
+    ]
+    at = f"{v:g} m/s ({f:g} Hz), {i:g} A"
+    rows = [
+        ("peak force, positive", at + ", room", "N", room_pos, reference(ref, "remark3_peak_force"), "paper: Remark 3, Fig. 2"),
+        ("peak force, negative", at + ", room", "N", room_neg, -reference(ref, "remark3_peak_force"), "paper: Remark 3, Fig. 2"),
+        ("peak |measured force| in the generated data", at + ", room", "N",
+         float(np.abs(generated["force_N"]).max()) if len(generated) else math.nan, math.nan, "sensor noise included"),
+        ("temperature after heating", f"{heating['current_A']:g} A for {heating['duration_s']:g} s", "degC",
+         T_hot, math.nan, "paper: 'felt by touch', not measured"),
+        ("force drop when hot", at + f", {T_hot:.1f} degC", "-", 1 - hot_pos / room_pos, math.nan, ""),
+        ("force drop at the literature temperature", at + f", {T_ref:g} degC", "-", 1 - ref_pos / room_pos,
+         reference(ref, "lit_force_drop_125C"), "Kariganaur, Kumar, Arun 2022: about 66 %"),
+    ]  # fmt: skip
+    return pd.DataFrame(rows, columns=["quantity", "condition", "unit", "ours", "reference", "reference_source"])
+
+
+def heating_state(result: HeatingResult, heating_cfg: dict) -> dict:
+    """JSON-ready summary of the heating run (its final temperature starts the hot protocol)."""
+    return {
+        "initial_temperature_C": result.initial_temperature_C,
+        "final_temperature_C": result.final_temperature_C,
+        "mean_mechanical_power_W": result.mean_mechanical_power_W,
+        "mean_joule_power_W": result.mean_joule_power_W,
+        **{k: heating_cfg[k] for k in ("current_A", "duration_s", "frequency_Hz", "peak_speed_m_s")},
+    }

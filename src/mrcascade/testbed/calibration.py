@@ -1,0 +1,182 @@
+"""Least-squares calibration of the testbed's damper on measured force data.
+
+The damper parameters are fitted by free-run simulation: each measured file's
+displacement and current drive the testbed (force lag included) from rest, and
+the simulated force is compared with the measured one over the whole record.
+The residual of file ``j`` is scaled by ``1/(RMS(F_j) sqrt(N_j))``, so the cost
+is the sum over files of ``NRMSE_j**2`` and every file weighs the same however
+long it is.  Positive parameters are fitted in log space, the accumulator
+force ``f0`` linearly; the others stay at their configured values.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from scipy.optimize import least_squares
+
+from ..data import DamperData
+from ..metrics import nrmse
+from ..signals import Excitation
+from .params import DamperParams
+from .rig import Testbed
+
+log = logging.getLogger(__name__)
+
+settings_verbose = 0
+LINEAR_PARAMETERS = {"f0": 100.0}  # fitted linearly, with this scale [N]
+
+
+@dataclass(frozen=True)
+class CalibrationSettings:
+    """How the damper is fitted.
+
+    Parameters
+    ----------
+    parameters : tuple of str
+        Names of the :class:`DamperParams` fields to fit.
+    bound_factor : float
+        Positive parameters stay within ``[p0/bound_factor, p0*bound_factor]`` [-].
+    max_duration_s : float
+        Each measured record is cut to its first ``max_duration_s`` seconds [s].
+    max_nfev : int
+        Largest number of cost evaluations of the optimiser.
+    tolerance : float
+        ``ftol`` and ``xtol`` of :func:`scipy.optimize.least_squares` [-].
+    """
+
+    parameters: tuple[str, ...]
+    bound_factor: float
+    max_duration_s: float
+    max_nfev: int
+    tolerance: float
+
+    @classmethod
+    def from_mapping(cls, m: dict) -> CalibrationSettings:
+        return cls(
+            tuple(m["parameters"]),
+            float(m["bound_factor"]),
+            float(m["max_duration_s"]),
+            int(m["max_nfev"]),
+            float(m["tolerance"]),
+        )
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """Outcome of :func:`calibrate`: the fitted testbed, per-file fit and optimiser record."""
+
+    testbed: Testbed
+    initial: DamperParams
+    table: pd.DataFrame  # file, amplitude_mm, frequency_Hz, current_A, nrmse (and nrmse_initial)
+    fit: pd.DataFrame  # test_id, time_s, force_N measured, force_model_N
+    cost_initial: float
+    cost_final: float
+    nfev: int
+    wall_time_s: float
+    message: str
+
+
+def excitations_from_measured(data: DamperData, max_duration_s: float = math.inf) -> list[Excitation]:
+    """Imposed motion of each measured test: the recorded displacement, its central-difference
+    derivative as the velocity (zero lag, consistent with the displacement), the nominal current."""
+    out = []
+    for test_id, rows in data.tests():
+        rows = rows[rows["time_s"] <= rows["time_s"].iloc[0] + max_duration_s]
+        t = rows["time_s"].to_numpy()
+        x = rows["displacement_m"].to_numpy()
+        out.append(
+            Excitation(
+                str(test_id), "measured", t, x, np.gradient(x, t), rows["current_cmd_A"].to_numpy(),
+                {"frequency_Hz": float(rows["frequency_Hz"].iloc[0]),
+                 "amplitude_m": float(rows["amplitude_m"].iloc[0]),
+                 "current_level_A": float(rows["current_level_A"].iloc[0])},
+            )
+        )  # fmt: skip
+    return out
+
+
+def simulate_measured(testbed: Testbed, excitations: list[Excitation]) -> np.ndarray:
+    """Free-run force [N] (after the force lag) for the measured excitations, concatenated."""
+    return testbed.respond(excitations).frame["force_true_N"].to_numpy()
+
+
+def fit_table(testbed: Testbed, data: DamperData, excitations: list[Excitation]) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Per-file NRMSE of ``testbed`` on ``data`` and the simulated-against-measured series."""
+    sim = testbed.respond(excitations).frame
+    rows, fits = [], []
+    for exc in excitations:
+        measured = data.test(exc.test_id)["force_N"].to_numpy()[: len(exc.time_s)]
+        model = sim.loc[sim["test_id"] == exc.test_id, "force_true_N"].to_numpy()
+        rows.append(
+            {
+                "file": f"{exc.test_id}.txt",
+                "amplitude_mm": exc.meta["amplitude_m"] * 1e3,
+                "frequency_Hz": exc.meta["frequency_Hz"],
+                "current_A": exc.meta["current_level_A"],
+                "nrmse": nrmse(model, measured),
+            }
+        )
+        fits.append(
+            pd.DataFrame({"test_id": exc.test_id, "time_s": exc.time_s, "displacement_m": exc.displacement_m,
+                          "velocity_m_s": exc.velocity_m_s, "force_N": measured, "force_model_N": model})
+        )  # fmt: skip
+    return pd.DataFrame(rows), pd.concat(fits, ignore_index=True)
+
+
+def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) -> CalibrationResult:
+    """Fit ``settings.parameters`` of ``base.damper`` to the measured ``data`` (see module docs)."""
+    start = time.perf_counter()
+    names = list(settings.parameters)
+    unknown = [n for n in names if n not in DamperParams.UNITS]
+    if unknown:
+        raise KeyError(f"calibration.parameters: unknown damper parameter(s) {unknown}")
+    excitations = excitations_from_measured(data, settings.max_duration_s)
+    measured = np.concatenate([data.test(e.test_id)["force_N"].to_numpy()[: len(e.time_s)] for e in excitations])
+    lengths = [len(e.time_s) for e in excitations]
+    weights = np.concatenate(
+        [np.full(n, 1.0 / (math.sqrt(n) * float(np.sqrt(np.mean(f**2)))))
+         for n, f in zip(lengths, np.split(measured, np.cumsum(lengths)[:-1]))]
+    )  # fmt: skip
+    p0 = dataclasses.asdict(base.damper)
+    for n in names:
+        if n not in LINEAR_PARAMETERS and p0[n] <= 0:
+            raise ValueError(f"testbed.damper.{n}: initial value must be positive to be fitted in log space")
+
+    def unpack(theta: np.ndarray) -> DamperParams:
+        values = dict(p0)
+        for n, th in zip(names, theta):
+            values[n] = th * LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.exp(th)
+        return DamperParams(**values)
+
+    theta0 = np.array([p0[n] / LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.log(p0[n]) for n in names])
+    span = math.log(settings.bound_factor)
+    lower = np.array([-50.0 if n in LINEAR_PARAMETERS else t - span for n, t in zip(names, theta0)])
+    upper = np.array([50.0 if n in LINEAR_PARAMETERS else t + span for n, t in zip(names, theta0)])
+
+    def residuals(theta: np.ndarray) -> np.ndarray:
+        sim = simulate_measured(base.replace(damper=unpack(theta)), excitations)
+        r = (sim - measured) * weights
+        return np.where(np.isfinite(r), r, 1e3)
+
+    r0 = residuals(theta0)
+    sol = least_squares(
+        residuals, theta0, bounds=(lower, upper), method="trf", x_scale=1.0, verbose=settings_verbose,
+        diff_step=1e-4, ftol=settings.tolerance, xtol=settings.tolerance, max_nfev=settings.max_nfev,
+    )  # fmt: skip
+    fitted = base.replace(damper=unpack(sol.x))
+    table, fit = fit_table(fitted, data, excitations)
+    table0, _ = fit_table(base, data, excitations)
+    table["nrmse_initial"] = table0["nrmse"].to_numpy()
+    wall = time.perf_counter() - start
+    log.info("calibration: cost %.4g -> %.4g in %d evaluations, %.1f s: %s",
+             0.5 * float(r0 @ r0), sol.cost, sol.nfev, wall, sol.message)  # fmt: skip
+    return CalibrationResult(
+        fitted, base.damper, table, fit, 0.5 * float(r0 @ r0), float(sol.cost), int(sol.nfev), wall, str(sol.message)
+    )

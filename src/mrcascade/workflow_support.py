@@ -1,0 +1,55 @@
+"""Small helpers shared by the workflow's rule files and scripts (no science here)."""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+from pathlib import Path
+
+from .config import ConfigError
+from .data import DataError, read_measured_file
+
+
+def check_measured_dir(directory: str | os.PathLike, pattern: str) -> list[str]:
+    """Validate every measured file of ``directory`` matching ``pattern``; return their paths.
+
+    Raises
+    ------
+    DataError
+        If the folder is missing or empty, or a file is malformed (the message names the file).
+    """
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise DataError(f"{directory}: measured-data folder does not exist (config key measured.*_dir)")
+    files = sorted(directory.glob(pattern))
+    if not files:
+        raise DataError(f"{directory}: no files matching '{pattern}' (config key measured.pattern)")
+    for f in files:
+        read_measured_file(f)
+    return [str(f) for f in files]
+
+
+@contextlib.contextmanager
+def stop_on_input_error():
+    """Turn a configuration or data error into a workflow error: one clear message, no traceback."""
+    try:
+        yield
+    except (ConfigError, DataError) as exc:
+        from snakemake.exceptions import WorkflowError
+
+        raise WorkflowError(f"invalid input, nothing was run: {exc}") from None
+
+
+def log_to(path: str | os.PathLike) -> logging.Logger:
+    """Send log records (and warnings) of a workflow script to ``path``; return the package logger."""
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    logging.basicConfig(
+        filename=str(path), filemode="w", level=logging.INFO, format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        force=True,
+    )  # fmt: skip
+    logging.captureWarnings(True)
+    log = logging.getLogger("mrcascade")
+    log.info("python %s", sys.version.split()[0])
+    return log

@@ -1,0 +1,41 @@
+# Loaded first: validates the configuration and the measured data before any
+# job is scheduled, and names the targets of every stage.
+
+from pathlib import Path
+
+from mrcascade.config import validate_config
+from mrcascade.workflow_support import check_measured_dir, stop_on_input_error
+
+with stop_on_input_error():
+    validate_config(config, Path(workflow.current_basedir).parent / "schemas" / "config.schema.yaml")
+    CALIBRATION_FILES = check_measured_dir(config["measured"]["calibration_dir"], config["measured"]["pattern"])
+    VALIDATION_FILES = check_measured_dir(config["measured"]["validation_dir"], config["measured"]["pattern"])
+
+CONDITIONS = config["protocol"]["conditions"]
+DATASETS = CONDITIONS + ["heating"]
+
+
+wildcard_constraints:
+    condition="|".join(["room", "hot"]),
+    dataset="|".join(["room", "hot", "heating"]),
+
+
+def generation_inputs(wildcards):
+    """The calibrated testbed, and for the hot condition the state reached by heating."""
+    inputs = {"testbed": "results/testbed/calibrated_testbed.json"}
+    if wildcards.condition == "hot":
+        inputs["hot_state"] = "results/testbed/hot_state.json"
+    return inputs
+
+
+def all_targets():
+    return [
+        "results/tables/testbed_calibration.csv",
+        "results/tables/measured_validation.csv",
+        "results/tables/table1.csv",
+        "results/tables/testbed_characteristics.csv",
+        "paper_figs/fig02.pdf",
+        "results/figures/calibration_fit.png",
+        *expand("results/data/{condition}.parquet", condition=CONDITIONS),
+        *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
+    ]

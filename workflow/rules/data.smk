@@ -1,0 +1,173 @@
+# Stage 1: the virtual testbed and the paper's data protocol (Section 2.1).
+
+
+rule calibrate_testbed:
+    input:
+        CALIBRATION_FILES,
+    output:
+        testbed="results/testbed/calibrated_testbed.json",
+        table="results/tables/testbed_calibration.csv",
+        md="results/tables/testbed_calibration.md",
+        fit="results/testbed/calibration_fit.parquet",
+    log:
+        "logs/testbed/calibrate_testbed.log",
+    params:
+        data_dir=config["measured"]["calibration_dir"],
+        pattern=config["measured"]["pattern"],
+        testbed=config["testbed"],
+        calibration=config["calibration"],
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=30,
+    script:
+        "../scripts/calibrate_testbed.py"
+
+
+rule heat_testbed:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+    output:
+        data="results/data/heating.parquet",
+        state="results/testbed/hot_state.json",
+    log:
+        "logs/testbed/heat_testbed.log",
+    params:
+        heating=config["protocol"]["heating"],
+        seed=config["seed"],
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/heat_testbed.py"
+
+
+rule generate_data:
+    input:
+        unpack(generation_inputs),
+    output:
+        "results/data/{condition}.parquet",
+    log:
+        "logs/data/generate_{condition}.log",
+    params:
+        protocol=config["protocol"],
+        seed=config["seed"],
+    threads: 2
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/generate_data.py"
+
+
+rule record_data:
+    input:
+        "results/data/{dataset}.parquet",
+    output:
+        "results/recordings/{dataset}.rrd",
+    log:
+        "logs/recordings/{dataset}.log",
+    params:
+        views=config["recordings"]["views"],
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/record_data.py"
+
+
+rule validate_measured:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+        files=VALIDATION_FILES,
+    output:
+        csv="results/tables/measured_validation.csv",
+        md="results/tables/measured_validation.md",
+    log:
+        "logs/tables/measured_validation.log",
+    params:
+        data_dir=config["measured"]["validation_dir"],
+        pattern=config["measured"]["pattern"],
+        calibration_files=CALIBRATION_FILES,
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/validate_measured.py"
+
+
+rule table1:
+    input:
+        data="results/data/room.parquet",
+        reference="resources/reference_values.csv",
+    output:
+        csv="results/tables/table1.csv",
+        md="results/tables/table1.md",
+    log:
+        "logs/tables/table1.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/table1.py"
+
+
+rule testbed_characteristics:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+        hot_state="results/testbed/hot_state.json",
+        room="results/data/room.parquet",
+        reference="resources/reference_values.csv",
+    output:
+        csv="results/tables/testbed_characteristics.csv",
+        md="results/tables/testbed_characteristics.md",
+    log:
+        "logs/tables/testbed_characteristics.log",
+    params:
+        characteristics=config["characteristics"],
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/testbed_characteristics.py"
+
+
+rule fig02:
+    input:
+        "results/data/room.parquet",
+    output:
+        pdf="paper_figs/fig02.pdf",
+        png="paper_figs/fig02.png",
+    log:
+        "logs/figures/fig02.log",
+    params:
+        frequency_Hz=config["figures"]["fig02_frequency_Hz"],
+        currents_A=config["figures"]["fig02_currents_A"],
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig02.py"
+
+
+rule calibration_fit_figure:
+    input:
+        fit="results/testbed/calibration_fit.parquet",
+        table="results/tables/testbed_calibration.csv",
+    output:
+        png="results/figures/calibration_fit.png",
+        pdf="results/figures/calibration_fit.pdf",
+    log:
+        "logs/figures/calibration_fit.log",
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/calibration_fit_figure.py"

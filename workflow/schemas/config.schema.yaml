@@ -1,0 +1,186 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: Configuration of the MR damper cascaded-control replication
+description: >
+  Every section is closed (additionalProperties: false), so a misspelt key is
+  an error rather than a silently ignored setting.  Units are in key names.
+type: object
+additionalProperties: false
+required: [seed, measured, testbed, calibration, protocol, characteristics, figures, recordings]
+
+$defs:
+  positive: {type: number, exclusiveMinimum: 0}
+  nonnegative: {type: number, minimum: 0}
+  current: {type: number, minimum: 0, maximum: 2, description: "coil current [A], drive board limit 2 A"}
+  frequency: {type: number, exclusiveMinimum: 0, maximum: 1000}
+  currents:
+    type: array
+    minItems: 1
+    items: {$ref: "#/$defs/current"}
+
+properties:
+  seed: {type: integer, minimum: 0}
+
+  measured:
+    type: object
+    additionalProperties: false
+    required: [calibration_dir, validation_dir, pattern]
+    properties:
+      calibration_dir: {type: string, minLength: 1}
+      validation_dir: {type: string, minLength: 1}
+      pattern: {type: string, minLength: 1}
+
+  testbed:
+    type: object
+    additionalProperties: false
+    required: [damper, driver, force_dynamics, thermal, sensors, integration]
+    properties:
+      damper:
+        type: object
+        additionalProperties: false
+        required: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, A, n, i_sat]
+        properties:
+          alpha_a: {$ref: "#/$defs/nonnegative"}
+          alpha_b: {$ref: "#/$defs/nonnegative"}
+          c0_a: {$ref: "#/$defs/positive"}
+          c0_b: {$ref: "#/$defs/nonnegative"}
+          c1_a: {$ref: "#/$defs/positive"}
+          c1_b: {$ref: "#/$defs/nonnegative"}
+          k0: {$ref: "#/$defs/nonnegative"}
+          k1: {$ref: "#/$defs/nonnegative"}
+          f0: {type: number}
+          gamma: {type: number}
+          beta: {type: number}
+          A: {$ref: "#/$defs/positive"}
+          n: {type: number, minimum: 1, maximum: 10}
+          i_sat: {$ref: "#/$defs/positive"}
+      driver:
+        type: object
+        additionalProperties: false
+        required: [time_constant_s]
+        properties:
+          time_constant_s: {type: number, exclusiveMinimum: 0, maximum: 1}
+      force_dynamics:
+        type: object
+        additionalProperties: false
+        required: [natural_frequency_rad_s, damping_ratio, dc_gain]
+        properties:
+          natural_frequency_rad_s: {type: number, exclusiveMinimum: 0, maximum: 100000}
+          damping_ratio: {type: number, exclusiveMinimum: 0, maximum: 10}
+          dc_gain: {$ref: "#/$defs/positive"}
+      thermal:
+        type: object
+        additionalProperties: false
+        required: [heat_capacity_J_K, thermal_resistance_K_W, coil_resistance_ohm, coil_temp_coeff_1_K,
+                   ambient_C, reference_C, yield_temp_coeff_1_K, viscous_temp_coeff_1_K, yield_floor]
+        properties:
+          heat_capacity_J_K: {$ref: "#/$defs/positive"}
+          thermal_resistance_K_W: {$ref: "#/$defs/positive"}
+          coil_resistance_ohm: {$ref: "#/$defs/nonnegative"}
+          coil_temp_coeff_1_K: {type: number, minimum: 0, maximum: 0.1}
+          ambient_C: {type: number, minimum: -60, maximum: 200}
+          reference_C: {type: number, minimum: -60, maximum: 200}
+          yield_temp_coeff_1_K: {type: number, minimum: 0, maximum: 0.1}
+          viscous_temp_coeff_1_K: {type: number, minimum: 0, maximum: 0.2}
+          yield_floor: {type: number, minimum: 0, maximum: 1}
+      sensors:
+        type: object
+        additionalProperties: false
+        required: [rate_Hz, force_noise_N, force_offset_N, encoder_resolution_m, velocity_cutoff_Hz]
+        properties:
+          rate_Hz: {type: number, minimum: 10, maximum: 100000}
+          force_noise_N: {$ref: "#/$defs/nonnegative"}
+          force_offset_N: {type: number}
+          encoder_resolution_m: {type: number, minimum: 0, maximum: 0.01}
+          velocity_cutoff_Hz: {$ref: "#/$defs/frequency"}
+      integration:
+        type: object
+        additionalProperties: false
+        required: [max_step_s, max_travel_m]
+        properties:
+          max_step_s: {type: number, exclusiveMinimum: 0, maximum: 0.01}
+          max_travel_m: {type: number, exclusiveMinimum: 0, maximum: 0.001}
+
+  calibration:
+    type: object
+    additionalProperties: false
+    required: [parameters, bound_factor, max_duration_s, max_nfev, tolerance]
+    properties:
+      parameters:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, A, n, i_sat]}
+      bound_factor: {type: number, exclusiveMinimum: 1}
+      max_duration_s: {$ref: "#/$defs/positive"}
+      max_nfev: {type: integer, minimum: 1}
+      tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+
+  protocol:
+    type: object
+    additionalProperties: false
+    required: [sine, current_steps, heating, conditions]
+    properties:
+      sine:
+        type: object
+        additionalProperties: false
+        required: [frequencies_Hz, peak_speeds_m_s, amplitude_mm, currents_A, cycles]
+        properties:
+          frequencies_Hz: {type: array, minItems: 1, items: {$ref: "#/$defs/frequency"}}
+          peak_speeds_m_s: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, maximum: 2}}
+          amplitude_mm: {oneOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, maximum: 100}]}
+          currents_A: {$ref: "#/$defs/currents"}
+          cycles: {type: number, exclusiveMinimum: 0, maximum: 100}
+      current_steps:
+        type: object
+        additionalProperties: false
+        required: [speeds_m_s, amplitude_mm, reversal_s, duration_s, levels_A, hold_s]
+        properties:
+          speeds_m_s: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 2}}
+          amplitude_mm: {type: number, exclusiveMinimum: 0, maximum: 100}
+          reversal_s: {type: number, exclusiveMinimum: 0, maximum: 1}
+          duration_s: {$ref: "#/$defs/positive"}
+          levels_A: {$ref: "#/$defs/currents"}
+          hold_s: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/positive"}}
+      heating:
+        type: object
+        additionalProperties: false
+        required: [current_A, duration_s, frequency_Hz, peak_speed_m_s]
+        properties:
+          current_A: {$ref: "#/$defs/current"}
+          duration_s: {$ref: "#/$defs/positive"}
+          frequency_Hz: {$ref: "#/$defs/frequency"}
+          peak_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
+      conditions:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [room, hot]}
+
+  characteristics:
+    type: object
+    additionalProperties: false
+    required: [frequency_Hz, peak_speed_m_s, current_A, cycles, hot_reference_C]
+    properties:
+      frequency_Hz: {$ref: "#/$defs/frequency"}
+      peak_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
+      current_A: {$ref: "#/$defs/current"}
+      cycles: {type: number, minimum: 1, maximum: 100}
+      hot_reference_C: {type: number, minimum: -60, maximum: 200}
+
+  figures:
+    type: object
+    additionalProperties: false
+    required: [fig02_currents_A, fig02_frequency_Hz]
+    properties:
+      fig02_currents_A: {$ref: "#/$defs/currents"}
+      fig02_frequency_Hz: {$ref: "#/$defs/frequency"}
+
+  recordings:
+    type: object
+    additionalProperties: false
+    required: [views]
+    properties:
+      views:
+        type: object
+        minProperties: 1
+        additionalProperties: {type: array, minItems: 1, items: {type: string}}

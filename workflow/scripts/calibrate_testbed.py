@@ -1,0 +1,14 @@
+from mrcascade.pipeline import calibrate_testbed
+from mrcascade.workflow_support import log_to
+
+log_to(snakemake.log[0])
+calibrate_testbed(
+    snakemake.params.data_dir,
+    snakemake.params.pattern,
+    snakemake.params.testbed,
+    snakemake.params.calibration,
+    snakemake.output.testbed,
+    snakemake.output.table,
+    snakemake.output.md,
+    snakemake.output.fit,
+)
