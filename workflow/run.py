@@ -34,7 +34,7 @@ def fingerprint() -> str:
 
 def ensure_environment() -> None:
     """Create or update ``.venv`` so that it matches the pinned files."""
-    if sys.version_info < (3, 11):
+    if sys.version_info < (3, 11):  # noqa: UP036 (this file may be started by an older python3)
         sys.exit(f"Python 3.11 or newer is needed, this is {sys.version.split()[0]}")
     want = fingerprint()
     if PYTHON.exists() and STAMP.exists() and STAMP.read_text().strip() == want:

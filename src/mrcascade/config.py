@@ -43,13 +43,15 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     """
     schema = load_schema(schema_path)
     validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path))))
+    errors = sorted(
+        validator.iter_errors(config), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path)))
+    )
     if errors:
         e = errors[0]
         if e.validator == "additionalProperties":
             known = set(e.schema.get("properties", {}))
             unknown = sorted(set(e.instance) - known)
-            where = dotted(list(e.absolute_path) + [unknown[0]]) if unknown else dotted(e.absolute_path)
+            where = dotted([*e.absolute_path, unknown[0]]) if unknown else dotted(e.absolute_path)
             raise ConfigError(f"config key {where}: unknown key (allowed here: {', '.join(sorted(known))})")
         if e.validator == "required":
             raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
@@ -66,7 +68,9 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     fig_f = config["figures"]["fig02_frequency_Hz"]
     if not any(abs(fig_f - f) < 1e-12 for f in sine["frequencies_Hz"]):
         raise ConfigError(f"config key figures.fig02_frequency_Hz: {fig_f} is not one of protocol.sine.frequencies_Hz")
-    missing = [i for i in config["figures"]["fig02_currents_A"] if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])]
+    missing = [
+        i for i in config["figures"]["fig02_currents_A"] if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])
+    ]
     if missing:
         raise ConfigError(f"config key figures.fig02_currents_A: {missing} not in protocol.sine.currents_A")
     return config

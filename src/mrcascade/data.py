@@ -238,7 +238,10 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
     for k, name in enumerate(MEASURED_COLUMNS):
         bad = ~np.isfinite(arr[:, k])
         if bad.any():
-            raise DataError(f"{path}: column {k + 1} '{name}' has NaN or infinite value(s) (first at line {int(np.argmax(bad)) + 1})")
+            raise DataError(
+                f"{path}: column {k + 1} '{name}' has NaN or infinite value(s) "
+                f"(first at line {int(np.argmax(bad)) + 1})"
+            )
     t, x_mm, v_mm, F = arr.T
     if not (np.diff(t) > 0).all():
         k = int(np.argmax(np.diff(t) <= 0)) + 2

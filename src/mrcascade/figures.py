@@ -14,11 +14,11 @@ import matplotlib
 
 matplotlib.use("agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
 
-from .data import DamperData, atomic_path  # noqa: E402
+from .data import DamperData, atomic_path
 
 
 def save(fig, paths: Sequence[str | os.PathLike]) -> None:
@@ -73,8 +73,8 @@ def calibration_fit(fit: pd.DataFrame, table: pd.DataFrame, paths: Sequence[str]
     ncol = 5
     nrow = int(np.ceil(len(ids) / ncol))
     fig, axs = plt.subplots(nrow, ncol, figsize=(2.6 * ncol, 2.2 * nrow), layout="constrained", squeeze=False)
-    score = dict(zip(table["file"].str.removesuffix(".txt"), table["nrmse"]))
-    for ax, tid in zip(axs.flat, ids):
+    score = dict(zip(table["file"].str.removesuffix(".txt"), table["nrmse"], strict=True))
+    for ax, tid in zip(axs.flat, ids, strict=False):
         rows = fit[fit["test_id"] == tid]
         half = rows.iloc[len(rows) // 2 :]
         ax.plot(half["velocity_m_s"], half["force_N"] * 1e-3, color="C0", lw=0.8, label="measured")

@@ -87,7 +87,9 @@ def generate(testbed_path: str, hot_state_path: str | None, protocol_cfg: dict, 
     else:
         T0 = testbed.thermal.ambient_C
     data = generate_protocol(testbed, protocol_cfg, condition, seed, T0)
-    log.info("%s: %d tests, %d samples, start temperature %.2f degC", condition, len(data.test_ids), len(data.frame), T0)
+    log.info(
+        "%s: %d tests, %d samples, start temperature %.2f degC", condition, len(data.test_ids), len(data.frame), T0
+    )
     write_parquet(data, out)
 
 

@@ -37,7 +37,7 @@ def sine_amplitude_m(frequency_Hz: float, peak_speed_m_s: float, amplitude_mm: f
 def sine_excitations(sine_cfg: dict, rate_Hz: float) -> list[Excitation]:
     """The Table 1 tests: every frequency at every current (``protocol.sine`` config block)."""
     out = []
-    for f, v in zip(sine_cfg["frequencies_Hz"], sine_cfg["peak_speeds_m_s"]):
+    for f, v in zip(sine_cfg["frequencies_Hz"], sine_cfg["peak_speeds_m_s"], strict=True):
         amp = sine_amplitude_m(f, v, sine_cfg["amplitude_mm"])
         for i in sine_cfg["currents_A"]:
             out.append(sine_stroke(sine_test_id(f, i), f, amp, i, sine_cfg["cycles"], rate_Hz))

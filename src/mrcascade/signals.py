@@ -46,7 +46,7 @@ class Excitation:
 
 def sample_times(duration_s: float, rate_Hz: float) -> np.ndarray:
     """Sample instants ``0, 1/rate, ...`` up to and including ``duration_s`` [s]."""
-    n = int(round(duration_s * rate_Hz)) + 1
+    n = round(duration_s * rate_Hz) + 1
     return np.arange(n) / rate_Hz
 
 

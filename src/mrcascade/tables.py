@@ -169,9 +169,10 @@ def testbed_characteristics(
         & np.isclose(room.frame["current_level_A"], i)
     ]
     at = f"{v:g} m/s ({f:g} Hz), {i:g} A"
+    peak_ref = reference(ref, "remark3_peak_force")
     rows = [
-        ("peak force, positive", at + ", room", "N", room_pos, reference(ref, "remark3_peak_force"), "paper: Remark 3, Fig. 2"),
-        ("peak force, negative", at + ", room", "N", room_neg, -reference(ref, "remark3_peak_force"), "paper: Remark 3, Fig. 2"),
+        ("peak force, positive", at + ", room", "N", room_pos, peak_ref, "paper: Remark 3, Fig. 2"),
+        ("peak force, negative", at + ", room", "N", room_neg, -peak_ref, "paper: Remark 3, Fig. 2"),
         ("peak |measured force| in the generated data", at + ", room", "N",
          float(np.abs(generated["force_N"]).max()) if len(generated) else math.nan, math.nan, "sensor noise included"),
         ("temperature after heating", f"{heating['current_A']:g} A for {heating['duration_s']:g} s", "degC",

@@ -142,7 +142,7 @@ def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) ->
     lengths = [len(e.time_s) for e in excitations]
     weights = np.concatenate(
         [np.full(n, 1.0 / (math.sqrt(n) * float(np.sqrt(np.mean(f**2)))))
-         for n, f in zip(lengths, np.split(measured, np.cumsum(lengths)[:-1]))]
+         for n, f in zip(lengths, np.split(measured, np.cumsum(lengths)[:-1]), strict=True)]
     )  # fmt: skip
     p0 = dataclasses.asdict(base.damper)
     for n in names:
@@ -151,14 +151,14 @@ def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) ->
 
     def unpack(theta: np.ndarray) -> DamperParams:
         values = dict(p0)
-        for n, th in zip(names, theta):
+        for n, th in zip(names, theta, strict=True):
             values[n] = th * LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.exp(th)
         return DamperParams(**values)
 
     theta0 = np.array([p0[n] / LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.log(p0[n]) for n in names])
     span = math.log(settings.bound_factor)
-    lower = np.array([-50.0 if n in LINEAR_PARAMETERS else t - span for n, t in zip(names, theta0)])
-    upper = np.array([50.0 if n in LINEAR_PARAMETERS else t + span for n, t in zip(names, theta0)])
+    lower = np.array([-50.0 if n in LINEAR_PARAMETERS else t - span for n, t in zip(names, theta0, strict=True)])
+    upper = np.array([50.0 if n in LINEAR_PARAMETERS else t + span for n, t in zip(names, theta0, strict=True)])
 
     def residuals(theta: np.ndarray) -> np.ndarray:
         sim = simulate_measured(base.replace(damper=unpack(theta)), excitations)

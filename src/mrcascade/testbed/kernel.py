@@ -177,9 +177,7 @@ def advance_sample(p, s, x0, v0, x1, v1, i_cmd, dt):
             p, am, c0m, c1m, xm, vm,
             y + 0.5 * h * k2y, z + 0.5 * h * k2z, q + 0.5 * h * k2q, qd + 0.5 * h * k2d,
         )  # fmt: skip
-        k4y, k4z, k4q, k4d, F4 = _rates(
-            p, ab, c0b, c1b, xb, vb, y + h * k3y, z + h * k3z, q + h * k3q, qd + h * k3d
-        )
+        k4y, k4z, k4q, k4d, F4 = _rates(p, ab, c0b, c1b, xb, vb, y + h * k3y, z + h * k3z, q + h * k3q, qd + h * k3d)
         y += h / 6.0 * (k1y + 2 * k2y + 2 * k3y + k4y)
         z += h / 6.0 * (k1z + 2 * k2z + 2 * k3z + k4z)
         q += h / 6.0 * (k1q + 2 * k2q + 2 * k3q + k4q)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, fields
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -94,7 +94,7 @@ class DamperParams:
     def from_mapping(cls, mapping: dict[str, Any]) -> DamperParams:
         return _from_mapping(cls, mapping, "testbed.damper")
 
-    UNITS = {
+    UNITS: ClassVar[dict[str, str]] = {
         "alpha_a": "N/m", "alpha_b": "N/(m A)", "c0_a": "N s/m", "c0_b": "N s/(m A)",
         "c1_a": "N s/m", "c1_b": "N s/(m A)", "k0": "N/m", "k1": "N/m", "f0": "N",
         "gamma": "1/m^n", "beta": "1/m^n", "A": "-", "n": "-", "i_sat": "A",

@@ -40,6 +40,8 @@ class TestbedResponse:
     ``z_m`` and ``y_m``.
     """
 
+    __test__ = False  # a name starting with "Test" is not a pytest test class
+
     frame: pd.DataFrame
     excitations: tuple[Excitation, ...]
 
@@ -54,6 +56,8 @@ class Testbed:
     Compose with :meth:`from_config`; simulate noise-free with :meth:`respond`
     and with the data-acquisition chain with :meth:`run`.
     """
+
+    __test__ = False  # a name starting with "Test" is not a pytest test class
 
     damper: DamperParams
     driver: DriverParams

@@ -1,0 +1,73 @@
+"""Configuration validation: every bad value is rejected with a message naming its key."""
+
+from __future__ import annotations
+
+import pytest
+
+from mrcascade.config import ConfigError, load_config, validate_config
+
+from .conftest import ROOT
+
+
+def test_default_and_reduced_configs_are_valid(default_config):
+    reduced = load_config(ROOT / "config" / "config.yaml", ROOT / ".test" / "config.yaml")
+    assert reduced["protocol"]["sine"]["frequencies_Hz"] != default_config["protocol"]["sine"]["frequencies_Hz"]
+    assert reduced["testbed"] == default_config["testbed"]  # the merge keeps untouched blocks
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "key", "words"),
+    [
+        (("testbed", "damper", "k0"), "abc", "testbed.damper.k0", "not of type 'number'"),
+        (("protocol", "sine", "frequencies_Hz"), [-0.38, 0.8], "protocol.sine.frequencies_Hz[0]", "minimum"),
+        (("protocol", "sine", "currents_A"), [0.0, 2.5], "protocol.sine.currents_A[1]", "maximum of 2"),
+        (("protocol", "heating", "current_A"), -0.1, "protocol.heating.current_A", "minimum"),
+        (("testbed", "sensors", "rate_Hz"), 0, "testbed.sensors.rate_Hz", "minimum"),
+        (("testbed", "force_dynamics", "damping_ratio"), -0.4, "testbed.force_dynamics.damping_ratio", "minimum"),
+        (("calibration", "parameters"), ["alpha_a", "alpha_z"], "calibration.parameters[1]", "is not one of"),
+        (("seed",), 1.5, "seed", "not of type 'integer'"),
+    ],
+)
+def test_bad_values_name_their_key(config, path, value, key, words):
+    node = config
+    for p in path[:-1]:
+        node = node[p]
+    node[path[-1]] = value
+    with pytest.raises(ConfigError) as err:
+        validate_config(config)
+    assert f"config key {key}:" in str(err.value)
+    assert words in str(err.value)
+
+
+def test_unknown_key_is_named(config):
+    config["testbed"]["thermal"]["ambiant_C"] = 25.0
+    with pytest.raises(ConfigError, match=r"config key testbed\.thermal\.ambiant_C: unknown key"):
+        validate_config(config)
+
+
+def test_missing_key_is_named(config):
+    del config["protocol"]["sine"]["cycles"]
+    with pytest.raises(ConfigError, match=r"config key protocol\.sine: 'cycles' is a required property"):
+        validate_config(config)
+
+
+def test_one_speed_per_frequency(config):
+    config["protocol"]["sine"]["peak_speeds_m_s"] = [0.052, 0.131]
+    with pytest.raises(ConfigError, match=r"protocol\.sine\.peak_speeds_m_s: needs one speed per entry"):
+        validate_config(config)
+
+
+def test_figure_frequency_must_be_generated(config):
+    config["figures"]["fig02_frequency_Hz"] = 0.5
+    with pytest.raises(ConfigError, match=r"figures\.fig02_frequency_Hz"):
+        validate_config(config)
+
+
+def test_yaml_exponent_pitfall_is_caught(tmp_path):
+    # PyYAML reads 3.63e6 (no sign in the exponent) as a string; the schema must reject it.
+    text = (ROOT / "config" / "config.yaml").read_text().replace("gamma: 10500.0", "gamma: 1.05e4", 1)
+    assert "gamma: 1.05e4" in text
+    path = tmp_path / "config.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=r"testbed\.damper\.gamma: '1\.05e4' is not of type 'number'"):
+        load_config(path)

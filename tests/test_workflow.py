@@ -1,0 +1,193 @@
+"""The reduced-configuration DAG end to end, its outputs, and bad input stopping it cleanly.
+
+The workflow runs in a temporary working folder (``snakemake --directory``)
+holding links to the repository's config, resources and matplotlibrc, so the
+tests never touch the repository's own ``results/``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mrcascade.data import read_parquet
+from mrcascade.recording import read_recording
+
+from .conftest import ROOT
+
+pytestmark = pytest.mark.workflow
+
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+TEST_CONFIG = ROOT / ".test" / "config.yaml"
+
+
+def make_workdir(path: Path) -> Path:
+    path.mkdir(parents=True, exist_ok=True)
+    for name in ("config", "resources", "matplotlibrc"):
+        (path / name).symlink_to(ROOT / name)
+    return path
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.CompletedProcess:
+    cmd = [str(SNAKEMAKE), "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+           "--cores", "2", "--configfile", str(TEST_CONFIG), *args]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def snapshot(folder: Path) -> dict[str, tuple[str, int]]:
+    """Content hash and modification time of every file under ``folder``."""
+    return {
+        str(p.relative_to(folder)): (hashlib.sha256(p.read_bytes()).hexdigest(), p.stat().st_mtime_ns)
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory) -> Path:
+    workdir = make_workdir(tmp_path_factory.mktemp("dag") / "work")
+    snakemake(workdir)
+    return workdir
+
+
+EXPECTED = [
+    "results/tables/testbed_calibration.csv",
+    "results/tables/testbed_calibration.md",
+    "results/tables/measured_validation.csv",
+    "results/tables/table1.csv",
+    "results/tables/table1.md",
+    "results/tables/testbed_characteristics.csv",
+    "results/testbed/calibrated_testbed.json",
+    "results/testbed/hot_state.json",
+    "results/data/room.parquet",
+    "results/data/hot.parquet",
+    "results/data/heating.parquet",
+    "results/recordings/room.rrd",
+    "results/recordings/hot.rrd",
+    "results/recordings/heating.rrd",
+    "results/figures/calibration_fit.png",
+    "paper_figs/fig02.pdf",
+    "paper_figs/fig02.png",
+    "logs/testbed/calibrate_testbed.log",
+]
+
+
+def test_dag_produces_every_target(run):
+    missing = [p for p in EXPECTED if not (run / p).is_file() or (run / p).stat().st_size == 0]
+    assert not missing
+    assert not list(run.rglob("*.tmp-*")), "a temporary file was left behind"
+
+
+def test_everything_is_up_to_date_after_the_run(run):
+    proc = snakemake(run, "-n")
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+def test_generated_data_follow_the_schema_and_the_protocol(run, default_config):
+    room = read_parquet(run / "results/data/room.parquet")  # validates the schema
+    hot = read_parquet(run / "results/data/hot.parquet")
+    # .test/config.yaml: 2 frequencies x 3 currents of sinusoids and one current-step test
+    assert len(room.test_ids) == 7 and room.test_ids == hot.test_ids
+    assert set(room.frame["kind"]) == {"sine", "current_steps"}
+    assert set(room.frame["condition"]) == {"room"} and set(hot.frame["condition"]) == {"hot"}
+    dt = np.diff(room.test(room.test_ids[0])["time_s"].to_numpy())
+    np.testing.assert_allclose(dt, 1.0 / default_config["testbed"]["sensors"]["rate_Hz"], rtol=1e-9)
+    # Every test of the hot set starts at the temperature the heating run reached.
+    state = json.loads((run / "results/testbed/hot_state.json").read_text())
+    starts = hot.frame.groupby("test_id")["temperature_C"].first()
+    np.testing.assert_allclose(starts, state["final_temperature_C"])
+    assert state["final_temperature_C"] > default_config["testbed"]["thermal"]["ambient_C"] + 1.0
+    # Heating lowers the force of the same test.
+    test_id = "sine_f0.38Hz_i1.00A"
+    assert np.abs(hot.test(test_id)["force_true_N"]).max() < np.abs(room.test(test_id)["force_true_N"]).max()
+
+
+def test_recording_holds_the_data_file_values(run):
+    data = read_parquet(run / "results/data/room.parquet")
+    series = read_recording(run / "results/recordings/room.rrd")
+    for test_id in data.test_ids:
+        rows = data.test(test_id)
+        for channel in ("force_N", "force_true_N", "displacement_m", "velocity_m_s", "current_cmd_A", "temperature_C"):
+            t, v = series[f"/{test_id}/{channel}"]
+            np.testing.assert_allclose(t, rows["time_s"].to_numpy(), atol=1e-9)
+            np.testing.assert_array_equal(v, rows[channel].to_numpy())
+    verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                             str(run / "results/recordings/room.rrd")], capture_output=True, text=True)  # fmt: skip
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_tables_have_the_promised_columns(run):
+    cal = pd.read_csv(run / "results/tables/testbed_calibration.csv")
+    assert list(cal.columns[:5]) == ["file", "amplitude_mm", "frequency_Hz", "current_A", "nrmse"]
+    assert len(cal) == 4 and cal["nrmse"].between(0, 1).all()
+    val = pd.read_csv(run / "results/tables/measured_validation.csv")
+    assert list(val.columns[:1]) == ["file"] and {"current_A", "nrmse_testbed"} <= set(val.columns)
+    t1 = pd.read_csv(run / "results/tables/table1.csv")
+    assert list(t1["frequency_Hz"]) == [0.38, 1.66]
+    np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
+
+
+def test_a_second_clean_run_gives_identical_tables(run, tmp_path):
+    again = make_workdir(tmp_path / "again")
+    snakemake(again)
+    for table in sorted((run / "results/tables").glob("*.csv")):
+        assert (again / "results/tables" / table.name).read_bytes() == table.read_bytes(), table.name
+    pd.testing.assert_frame_equal(
+        read_parquet(again / "results/data/hot.parquet").frame, read_parquet(run / "results/data/hot.parquet").frame
+    )
+
+
+@pytest.mark.parametrize(
+    ("override", "expected"),
+    [
+        ("protocol:\n  sine:\n    currents_A: [0.0, 2.5]\n", "config key protocol.sine.currents_A[1]: 2.5 is greater"),
+        ("protocol:\n  sine:\n    frequencies_Hz: [-0.38, 1.66]\n", "config key protocol.sine.frequencies_Hz[0]"),
+        ("testbed:\n  damper:\n    k0: fifty\n", "config key testbed.damper.k0: 'fifty' is not of type 'number'"),
+        ("testbed:\n  dampr: {}\n", "config key testbed.dampr: unknown key"),
+    ],
+)
+def test_bad_config_stops_before_any_job_and_leaves_results_alone(run, tmp_path, override, expected):
+    before = snapshot(run / "results")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(override)
+    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(bad), "--forceall", check=False)
+    assert proc.returncode != 0
+    assert expected in proc.stdout + proc.stderr
+    assert snapshot(run / "results") == before
+
+
+def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_path):
+    before = snapshot(run / "results")
+    folder = tmp_path / "measured"
+    shutil.copytree(ROOT / "resources/mr-damper-measured/calibration", folder)
+    broken = folder / "5mm3Hz1A.txt"
+    lines = broken.read_text().splitlines()
+    lines[20] = " ".join(lines[20].split()[:3])  # drop the force column on line 21
+    broken.write_text("\n".join(lines) + "\n")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(f"measured:\n  calibration_dir: {folder}\n")
+    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(bad), check=False)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode != 0
+    assert f"{broken}: line 21 has 3 column(s), expected 4" in out
+    assert snapshot(run / "results") == before
+
+
+def test_changing_a_figure_setting_reruns_only_that_figure(run, tmp_path):
+    override = tmp_path / "fig.yaml"
+    override.write_text("figures:\n  fig02_currents_A: [0.0, 1.0]\n")
+    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(override), "-n", "--quiet", "rules")
+    jobs = {m[1] for m in re.finditer(r"^(\w+)\s+\d+$", proc.stdout, re.MULTILINE)} - {"total"}
+    assert jobs <= {"fig02", "all"} and "fig02" in jobs, proc.stdout
