@@ -19,27 +19,26 @@ measured:
   pattern: "*.txt"                                             # file glob inside both folders
 
 testbed:
-  # Initial values of the damper's modified Bouc-Wen model (Spencer et al. 1997)
-  # for the calibration, which fits the parameters listed in
-  # calibration.parameters and keeps the others.  These start values came from a
-  # fit of Spencer's published parameters (scaled to a 1.5 kN damper) to the
-  # measured data with n = 1; the calibrated values are in
-  # results/testbed/calibrated_testbed.json.  SI units.
+  # Start values of the damper's modified Bouc-Wen model for the calibration,
+  # which fits the parameters listed in calibration.parameters and keeps the
+  # others: Spencer et al. (1997)'s published parameters, scaled to a 1.5 kN
+  # damper.  The calibrated values are in results/testbed/calibrated_testbed.json.
+  # SI units.
   damper:
-    alpha_a: 43000.0       # Bouc-Wen stiffness at 0 A [N/m]
-    alpha_b: 310000.0      # its current slope [N/(m A)]
-    c0_a: 1060.0           # post-yield damping at 0 A [N s/m]
-    c0_b: 7060.0           # its current slope [N s/(m A)]
-    c1_a: 14900.0          # pre-yield roll-off damping at 0 A [N s/m]
-    c1_b: 106000.0         # its current slope [N s/(m A)]
-    k0: 50.0               # stiffness in series with c0 [N/m]
-    k1: 1020.0             # accumulator stiffness [N/m]
+    alpha_a: 23000.0       # Bouc-Wen stiffness at 0 A [N/m]
+    alpha_b: 186000.0      # its current slope [N/(m A)]
+    c0_a: 500.0            # post-yield damping at 0 A [N s/m]
+    c0_b: 1700.0           # its current slope [N s/(m A)]
+    c1_a: 28300.0          # pre-yield roll-off damping at 0 A [N s/m]
+    c1_b: 3000.0           # its current slope [N s/(m A)]
+    k0: 4690.0             # stiffness in series with c0 [N/m]
+    k1: 500.0              # accumulator stiffness [N/m]
     f0: 0.0                # accumulator force at x = 0 (-k1 x0) [N]
-    gamma: 10500.0         # Bouc-Wen shape [1/m^n]
-    beta: 30.0             # Bouc-Wen shape [1/m^n]
-    A: 30.0                # Bouc-Wen scale [-] (kept fixed: A, alpha, gamma, beta are redundant)
-    n: 1.0                 # Bouc-Wen exponent [-]
-    i_sat: 200.0           # saturation current of alpha, c0, c1: p = p_a + p_b i_sat tanh(i/i_sat) [A]
+    gamma: 3.63e+6         # Bouc-Wen shape [1/m^n]
+    beta: 3.63e+6          # Bouc-Wen shape [1/m^n]
+    A: 301.0               # Bouc-Wen scale [-] (kept fixed: A, alpha, gamma, beta are redundant)
+    n: 2.0                 # Bouc-Wen exponent [-]
+    i_sat: 2.0             # saturation current of alpha, c0, c1: p = p_a + p_b i_sat tanh(i/i_sat) [A]
   driver:
     time_constant_s: 0.005263  # commanded -> effective current lag [s] (Spencer's eta = 190 1/s)
   force_dynamics:
@@ -73,9 +72,12 @@ calibration:
   # in measured.calibration_dir (cost: sum over files of NRMSE^2).
   parameters: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, n, i_sat]
   bound_factor: 100.0        # positive parameters stay within [p0/f, p0*f] [-]
-  max_duration_s: 30.0       # each measured record is cut to its first 30 s [s]
-  max_nfev: 60               # largest number of optimiser iterations (cost evaluations)
+  max_duration_s: 20.0       # each measured record is cut to its first 20 s [s]
+  max_nfev: 20               # largest number of cost evaluations of each local fit
   tolerance: 1.0e-6          # ftol and xtol of scipy.optimize.least_squares [-]
+  starts:                    # multi-start: each entry overrides testbed.damper start values
+    - {}                                               # Spencer's shape, n = 2
+    - {n: 1.0, A: 30.0, gamma: 3000.0, beta: 3000.0}   # exponential approach to yield, n = 1
 
 protocol:
   sine:

@@ -20,22 +20,26 @@ FITTED = ("alpha_a", "alpha_b", "c0_a", "c0_b", "c1_a", "c1_b")
 @pytest.fixture(scope="module")
 def truth_and_data(default_config):
     truth = Testbed.from_config(default_config["testbed"])
-    excitations = [
-        sine_stroke(f"f{f}_i{i}", f, sine_amplitude_m(f, v, None), i, 1.5, truth.sensors.rate_Hz)
-        for f, v in ((0.38, 0.131), (1.66, 0.524))
-        for i in (0.0, 0.5, 1.0)
-    ]
+    excitations = true_excitations(truth)
     generated = truth.run(excitations, "room", seed=7)
     # Keep every 5th sample: 200 Hz, the rate of the real measured files.
     frame = generated.frame.groupby("test_id", sort=False).nth(slice(None, None, 5)).reset_index(drop=True)
     return truth, DamperData(frame, "generated")
 
 
-def free_run_error(testbed: Testbed, data: DamperData) -> float:
-    """NRMSE of the testbed's free-run force against the noise-free force of ``data``."""
-    exc = excitations_from_measured(data)
+def true_excitations(truth: Testbed):
+    return [
+        sine_stroke(f"f{f}_i{i}", f, sine_amplitude_m(f, v, None), i, 1.5, truth.sensors.rate_Hz)
+        for f, v in ((0.38, 0.131), (1.66, 0.524))
+        for i in (0.0, 0.5, 1.0)
+    ]
+
+
+def response_error(testbed: Testbed, truth: Testbed) -> float:
+    """NRMSE of the testbed's force against the true damper's, both driven by the true motion."""
+    exc = true_excitations(truth)
     model = testbed.respond(exc).frame["force_true_N"].to_numpy()
-    return nrmse(model, data.frame["force_true_N"].to_numpy())
+    return nrmse(model, truth.respond(exc).frame["force_true_N"].to_numpy())
 
 
 def test_calibration_recovers_the_generating_damper(truth_and_data):
@@ -44,13 +48,16 @@ def test_calibration_recovers_the_generating_damper(truth_and_data):
     start = dataclasses.replace(d, alpha_a=0.7 * d.alpha_a, alpha_b=1.3 * d.alpha_b, c0_b=0.6 * d.c0_b,
                                 c1_a=1.5 * d.c1_a)  # fmt: skip
     perturbed = truth.replace(damper=start)
-    assert free_run_error(perturbed, data) > 0.05  # the start is clearly wrong
+    assert response_error(perturbed, truth) > 0.05  # the start is clearly wrong
     settings = CalibrationSettings(FITTED, bound_factor=10.0, max_duration_s=60.0, max_nfev=40, tolerance=1e-8)
     result = calibrate(perturbed, data, settings)
-    assert result.cost_final < result.cost_initial
-    assert free_run_error(result.testbed, data) <= 0.03
-    # The fit table is NRMSE against the *measured* (noisy) force: close to the noise floor.
-    assert result.table["nrmse"].max() < 0.05
+    assert result.best.cost_final < result.best.cost_initial
+    # Recovered: the calibrated damper responds like the true one (fitted on noisy, quantized,
+    # 200 Hz data; checked on the true motion).
+    assert response_error(result.testbed, truth) <= 0.03
+    # The fit table is NRMSE against the measured force: the 0.05 mm encoder steps alone put
+    # the true damper at about 5 % (its response to the quantized motion), so 8 % bounds it.
+    assert result.table["nrmse"].max() < 0.08
     assert set(result.table["file"]) == {f"{t}.txt" for t in data.test_ids}
     # The parameters that matter at these currents come back near their true values.
     for name in ("alpha_b", "c0_b"):

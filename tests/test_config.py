@@ -65,9 +65,23 @@ def test_figure_frequency_must_be_generated(config):
 
 def test_yaml_exponent_pitfall_is_caught(tmp_path):
     # PyYAML reads 3.63e6 (no sign in the exponent) as a string; the schema must reject it.
-    text = (ROOT / "config" / "config.yaml").read_text().replace("gamma: 10500.0", "gamma: 1.05e4", 1)
-    assert "gamma: 1.05e4" in text
+    text = (ROOT / "config" / "config.yaml").read_text().replace("gamma: 3.63e+6", "gamma: 3.63e6", 1)
+    assert "gamma: 3.63e6 " in text
     path = tmp_path / "config.yaml"
     path.write_text(text)
-    with pytest.raises(ConfigError, match=r"testbed\.damper\.gamma: '1\.05e4' is not of type 'number'"):
+    with pytest.raises(ConfigError, match=r"testbed\.damper\.gamma: '3\.63e6' is not of type 'number'"):
         load_config(path)
+
+
+def test_conda_environment_has_the_pip_pins():
+    import yaml
+
+    pins = {
+        line.strip()
+        for line in (ROOT / "envs" / "requirements.txt").read_text().splitlines()
+        if line.strip() and not line.startswith("#")
+    }
+    env = yaml.safe_load((ROOT / "envs" / "environment.yaml").read_text())
+    pip_section = next(d["pip"] for d in env["dependencies"] if isinstance(d, dict))
+    assert set(pip_section) == pins
+    assert "torch==2.13.0" in pins

@@ -77,7 +77,7 @@ def constant_speed_steps(
     n = round(duration_s * rate_Hz) + 1
     t = np.arange(n) / rate_Hz
     i = np.full(n, float(levels_A[0]))
-    for ts, level in zip(switch_times_s, levels_A[1:]):
+    for ts, level in zip(switch_times_s, levels_A[1:], strict=True):
         i[t >= ts - 0.5 / rate_Hz] = level
     return Excitation(test_id, "current_steps", t, -0.02 + speed_m_s * t, np.full(n, speed_m_s), i, {})
 
@@ -126,9 +126,8 @@ def test_force_velocity_loop_is_hysteretic_at_zero_velocity(tb):
     force before the lag (``force_damper_N``) is used so that the lag's phase shift does not
     count as hysteresis.  A non-hysteretic viscous damper would give 0 N at both ends.
     """
-    f, v_max = SLOW
+    f = SLOW[0]
     w = 2 * math.pi * f
-    amp = v_max / w
     d = tb.damper
     widths = []
     for i in (0.0, 0.5, 1.0):
@@ -147,7 +146,6 @@ def test_force_velocity_loop_is_hysteretic_at_zero_velocity(tb):
     # The loop width at v = 0 is about 32 % of the peak force at 1 A with the default damper;
     # 10 % is far from both that and zero.
     assert widths[-1] > 0.10 * peak_1A, (widths, peak_1A)
-    assert amp > 0  # the operating point is a real stroke
 
 
 def test_hotter_damper_gives_lower_peak_force(tb):
@@ -210,15 +208,13 @@ def test_force_lag_identified_from_damper_force_to_measured_force(tb, rate_Hz, t
     measured 0.6 %, and 10 kHz a 0.2 % one, measured 0.006 %).
     """
     fd = tb.force_dynamics
-    exc = constant_speed_steps("step", 0.052, [0.05], [0.0, 1.0], 0.2, rate_Hz)
+    exc = constant_speed_steps("step", 0.052, [0.02], [0.0, 1.0], 0.08, rate_Hz)
     rows = tb.respond([exc]).test("step")
     t = rows["time_s"].to_numpy()
     u = rows["force_damper_N"].to_numpy()
     y = rows["force_true_N"].to_numpy()
     assert u[-1] - u[0] > 1000.0  # a real step of the lag's input
-    fit = optimize.least_squares(
-        lambda p: _lag_response(p, t, u) - y, x0=[500.0, 0.3, 0.9], x_scale=[100.0, 0.1, 0.1]
-    )
+    fit = optimize.least_squares(lambda p: _lag_response(p, t, u) - y, x0=[500.0, 0.3, 0.9], x_scale=[100.0, 0.1, 0.1])
     configured = np.array([fd.natural_frequency_rad_s, fd.damping_ratio, fd.dc_gain])
     np.testing.assert_allclose(fit.x, configured, rtol=tolerance)
 
@@ -247,8 +243,9 @@ def test_force_lag_ideal_step_has_configured_overshoot_and_peak_time(tb):
     after = t >= t_step - 1e-9
     du = u[-1] - u[0]
     assert abs(du - 1000.0) < 1.0
-    # The input is a clean step: constant before, constant from the first sample after the switch.
-    assert np.ptp(u[~after]) == 0.0 and np.ptp(u[after][1:]) < 1e-6 * du
+    # The input is a clean step: zero before, constant from the first sample after the switch
+    # (to 0.1 %: the fluid warms by about 0.006 K over the record, c1 falls by 1e-4).
+    assert np.ptp(u[~after]) == 0.0 and np.ptp(u[after][1:]) < 1e-3 * du
 
     wn, zeta, k = fd.natural_frequency_rad_s, fd.damping_ratio, fd.dc_gain
     wd = wn * math.sqrt(1 - zeta**2)
@@ -297,7 +294,7 @@ def _reference_solution(tb: Testbed, exc: Excitation, x_of_t, v_of_t, segments):
         return ydot, c1 * ydot + d.k1 * x + d.f0, x, v
 
     def rhs(t, s, i_cmd):
-        y, z, q, qd, i, T = s
+        _, z, q, qd, i, T = s
         ydot, F, _, v = damper(t, s)
         r = v - ydot
         az = abs(z)
@@ -314,11 +311,13 @@ def _reference_solution(tb: Testbed, exc: Excitation, x_of_t, v_of_t, segments):
     states[0] = s0
     atol = [1e-12, 1e-13, 1e-8, 1e-5, 1e-12, 1e-10]  # m, m, N, N/s, A, K
     for a, b, i_cmd in segments:
-        sol = solve_ivp(rhs, (t[a], t[b]), s0, method="LSODA", t_eval=t[a : b + 1], rtol=1e-10, atol=atol, args=(i_cmd,))
+        sol = solve_ivp(
+            rhs, (t[a], t[b]), s0, method="LSODA", t_eval=t[a : b + 1], rtol=1e-10, atol=atol, args=(i_cmd,)
+        )
         assert sol.success, sol.message
         states[a : b + 1] = sol.y.T
         s0 = sol.y[:, -1]
-    force = np.array([damper(tk, sk)[1] for tk, sk in zip(t, states)])
+    force = np.array([damper(tk, sk)[1] for tk, sk in zip(t, states, strict=True)])
     return states, force
 
 
@@ -364,10 +363,15 @@ def test_kernel_error_shrinks_with_substep_bounds(tb):
     th = dataclasses.replace(tb.thermal, yield_temp_coeff_1_K=0.0, viscous_temp_coeff_1_K=0.0)
     tb_cold = tb.replace(thermal=th)
     ig = tb.integration
-    tb_fine = tb_cold.replace(integration=dataclasses.replace(ig, max_step_s=ig.max_step_s / 10, max_travel_m=ig.max_travel_m / 10))
+    tb_fine = tb_cold.replace(
+        integration=dataclasses.replace(ig, max_step_s=ig.max_step_s / 10, max_travel_m=ig.max_travel_m / 10)
+    )
     exc, x_of_t, v_of_t, segments = _sine_case(current_step=False)
     ref_states, _ = _reference_solution(tb_cold, exc, x_of_t, v_of_t, segments)
-    errors = [np.abs(b.respond([exc]).test("s")["force_true_N"].to_numpy() - ref_states[:, 2]).max() for b in (tb_cold, tb_fine)]
+    errors = [
+        np.abs(b.respond([exc]).test("s")["force_true_N"].to_numpy() - ref_states[:, 2]).max()
+        for b in (tb_cold, tb_fine)
+    ]
     assert errors[0] < 0.1, errors
     assert errors[1] < errors[0] / 10, errors
 
@@ -425,7 +429,7 @@ def test_velocity_estimate_tracks_true_velocity(tb, measured_stroke):
 def test_measurement_noise_is_seeded_and_independent_of_batch(tb, measured_stroke):
     exc, a = measured_stroke
     same = tb.run([exc], "room", 1).frame
-    other_seed = tb.run([exc], "room", 2).frame
+    other_seed = tb.measure(tb.respond([exc]), "room", 2).frame
     other = stroke("other", SLOW, 0.5, 0.5)
     batched = tb.run([other, exc], "room", 1).frame
     assert a.equals(same)
@@ -470,7 +474,11 @@ def test_resting_damper_cools_with_lumped_time_constant(tb, heat_capacity_J_K):
     120 s at 100 Hz; the configured C*R_th is 1200 s (a 10 % decay over the record), and a copy
     with C = 20 J/K has 60 s (two time constants), where the exponential shape is visible.
     """
-    th = tb.thermal if heat_capacity_J_K is None else dataclasses.replace(tb.thermal, heat_capacity_J_K=heat_capacity_J_K)
+    th = (
+        tb.thermal
+        if heat_capacity_J_K is None
+        else dataclasses.replace(tb.thermal, heat_capacity_J_K=heat_capacity_J_K)
+    )
     tbx = tb.replace(thermal=th)
     rate, duration, T0 = 100.0, 120.0, 75.0
     n = round(duration * rate) + 1

@@ -287,4 +287,11 @@ def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> D
     files = sorted(directory.glob(pattern))
     if not files:
         raise DataError(f"{directory}: no files matching '{pattern}'")
-    return DamperData.from_frames([read_measured_file(f).frame for f in files], str(directory))
+    return read_measured_files(files, str(directory))
+
+
+def read_measured_files(files, source: str = "measured files") -> DamperData:
+    """Read the given measured files (in the given order) into one data set."""
+    if not files:
+        raise DataError(f"{source}: no measured files given")
+    return DamperData.from_frames([read_measured_file(f).frame for f in files], source)

@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import figures, tables
-from .data import atomic_path, read_measured_dir, read_parquet, write_parquet
+from .data import atomic_path, read_measured_files, read_parquet, write_parquet
 from .protocol import generate_protocol, heat_testbed
 from .recording import write_recording
 from .testbed.calibration import CalibrationSettings, calibrate
@@ -32,27 +32,33 @@ def _write_json(obj: dict, path: str | os.PathLike) -> None:
 
 
 def calibrate_testbed(
-    data_dir: str, pattern: str, testbed_cfg: dict, calibration_cfg: dict,
+    files: list[str], testbed_cfg: dict, calibration_cfg: dict,
     testbed_out: str, table_out: str, md_out: str, fit_out: str,
 ) -> None:  # fmt: skip
     """Fit the testbed's damper to the measured files; write testbed, table and fit series."""
-    data = read_measured_dir(data_dir, pattern)
+    data = read_measured_files(files)
     base = Testbed.from_config(testbed_cfg)
     settings = CalibrationSettings.from_mapping(calibration_cfg)
-    log.info("calibrating %s on %d files of %s", settings.parameters, len(data.test_ids), data_dir)
+    log.info("calibrating %s on %d files", settings.parameters, len(data.test_ids))
     result = calibrate(base, data, settings)
     table = result.table
     summary = {
         "files": len(table),
         "nrmse_median": float(table["nrmse"].median()),
         "nrmse_max": float(table["nrmse"].max()),
-        "cost_initial": result.cost_initial,
-        "cost_final": result.cost_final,
-        "evaluations": result.nfev,
         "wall_time_s": result.wall_time_s,
-        "optimiser_message": result.message,
         "fitted_parameters": list(settings.parameters),
         "initial_damper": as_dict(result.initial),
+        "starts": [
+            {
+                "overrides": f.start,
+                "cost_initial": f.cost_initial,
+                "cost_final": f.cost_final,
+                "evaluations": f.nfev,
+                "message": f.message,
+            }
+            for f in result.starts
+        ],  # fmt: skip
     }
     log.info("calibration summary: %s", summary)
     result.testbed.save(testbed_out, {"calibration": summary})
@@ -99,14 +105,14 @@ def record(data_path: str, views: dict, out: str) -> None:
     write_recording(data.frame, out, application_id=f"mrcascade-{Path(out).stem}", views=views)
 
 
-def validate_measured(testbed_path: str, data_dir: str, pattern: str, calibration_files: list[str], csv: str, md: str):
+def validate_measured(testbed_path: str, files: list[str], calibration_files: list[str], csv: str, md: str):
     """Free-run NRMSE of the calibrated testbed on every file of the validation folder."""
     testbed = Testbed.load(testbed_path)
-    data = read_measured_dir(data_dir, pattern)
+    data = read_measured_files(files)
     table = tables.measured_validation(testbed, data, calibration_files)
     held_out = table[~table["in_calibration"]]
     notes = (
-        f"{len(table)} files from {data_dir}; {len(held_out)} not used by the calibration. "
+        f"{len(table)} files; {len(held_out)} not used by the calibration. "
         f"Median NRMSE {table['nrmse_testbed'].median():.2%}, worst {table['nrmse_testbed'].max():.2%}."
     )
     tables.write_table(table, csv, md, "Testbed against measured validation data", notes)

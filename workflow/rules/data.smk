@@ -12,10 +12,10 @@ rule calibrate_testbed:
     log:
         "logs/testbed/calibrate_testbed.log",
     params:
-        data_dir=config["measured"]["calibration_dir"],
-        pattern=config["measured"]["pattern"],
         testbed=config["testbed"],
         calibration=config["calibration"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 2
     resources:
         mem_mb=2000,
@@ -35,6 +35,8 @@ rule heat_testbed:
     params:
         heating=config["protocol"]["heating"],
         seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 2
     resources:
         mem_mb=2000,
@@ -53,6 +55,8 @@ rule generate_data:
     params:
         protocol=config["protocol"],
         seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 2
     resources:
         mem_mb=4000,
@@ -70,6 +74,8 @@ rule record_data:
         "logs/recordings/{dataset}.log",
     params:
         views=config["recordings"]["views"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 1
     resources:
         mem_mb=4000,
@@ -88,9 +94,9 @@ rule validate_measured:
     log:
         "logs/tables/measured_validation.log",
     params:
-        data_dir=config["measured"]["validation_dir"],
-        pattern=config["measured"]["pattern"],
         calibration_files=CALIBRATION_FILES,
+    conda:
+        "../../envs/environment.yaml"
     threads: 2
     resources:
         mem_mb=2000,
@@ -108,6 +114,8 @@ rule table1:
         md="results/tables/table1.md",
     log:
         "logs/tables/table1.log",
+    conda:
+        "../../envs/environment.yaml"
     threads: 1
     resources:
         mem_mb=2000,
@@ -129,6 +137,8 @@ rule testbed_characteristics:
         "logs/tables/testbed_characteristics.log",
     params:
         characteristics=config["characteristics"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 2
     resources:
         mem_mb=2000,
@@ -148,6 +158,8 @@ rule fig02:
     params:
         frequency_Hz=config["figures"]["fig02_frequency_Hz"],
         currents_A=config["figures"]["fig02_currents_A"],
+    conda:
+        "../../envs/environment.yaml"
     threads: 1
     resources:
         mem_mb=2000,
@@ -165,6 +177,8 @@ rule calibration_fit_figure:
         pdf="results/figures/calibration_fit.pdf",
     log:
         "logs/figures/calibration_fit.log",
+    conda:
+        "../../envs/environment.yaml"
     threads: 1
     resources:
         mem_mb=2000,

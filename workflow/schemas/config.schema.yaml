@@ -12,6 +12,32 @@ $defs:
   nonnegative: {type: number, minimum: 0}
   current: {type: number, minimum: 0, maximum: 2, description: "coil current [A], drive board limit 2 A"}
   frequency: {type: number, exclusiveMinimum: 0, maximum: 1000}
+  damper:
+    type: object
+    additionalProperties: false
+    required: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, A, n, i_sat]
+    properties:
+      alpha_a: {$ref: "#/$defs/nonnegative"}
+      alpha_b: {$ref: "#/$defs/nonnegative"}
+      c0_a: {$ref: "#/$defs/positive"}
+      c0_b: {$ref: "#/$defs/nonnegative"}
+      c1_a: {$ref: "#/$defs/positive"}
+      c1_b: {$ref: "#/$defs/nonnegative"}
+      k0: {$ref: "#/$defs/nonnegative"}
+      k1: {$ref: "#/$defs/nonnegative"}
+      f0: {type: number}
+      gamma: {type: number}
+      beta: {type: number}
+      A: {$ref: "#/$defs/positive"}
+      n: {type: number, minimum: 1, maximum: 10}
+      i_sat: {$ref: "#/$defs/positive"}
+  damper_overrides:
+    type: object
+    additionalProperties: false
+    properties: {alpha_a: {type: number}, alpha_b: {type: number}, c0_a: {type: number}, c0_b: {type: number},
+                 c1_a: {type: number}, c1_b: {type: number}, k0: {type: number}, k1: {type: number}, f0: {type: number},
+                 gamma: {type: number}, beta: {type: number}, A: {type: number}, n: {type: number, minimum: 1, maximum: 10},
+                 i_sat: {type: number, exclusiveMinimum: 0}}
   currents:
     type: array
     minItems: 1
@@ -34,25 +60,7 @@ properties:
     additionalProperties: false
     required: [damper, driver, force_dynamics, thermal, sensors, integration]
     properties:
-      damper:
-        type: object
-        additionalProperties: false
-        required: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, A, n, i_sat]
-        properties:
-          alpha_a: {$ref: "#/$defs/nonnegative"}
-          alpha_b: {$ref: "#/$defs/nonnegative"}
-          c0_a: {$ref: "#/$defs/positive"}
-          c0_b: {$ref: "#/$defs/nonnegative"}
-          c1_a: {$ref: "#/$defs/positive"}
-          c1_b: {$ref: "#/$defs/nonnegative"}
-          k0: {$ref: "#/$defs/nonnegative"}
-          k1: {$ref: "#/$defs/nonnegative"}
-          f0: {type: number}
-          gamma: {type: number}
-          beta: {type: number}
-          A: {$ref: "#/$defs/positive"}
-          n: {type: number, minimum: 1, maximum: 10}
-          i_sat: {$ref: "#/$defs/positive"}
+      damper: {$ref: "#/$defs/damper"}
       driver:
         type: object
         additionalProperties: false
@@ -103,7 +111,7 @@ properties:
   calibration:
     type: object
     additionalProperties: false
-    required: [parameters, bound_factor, max_duration_s, max_nfev, tolerance]
+    required: [parameters, bound_factor, max_duration_s, max_nfev, tolerance, starts]
     properties:
       parameters:
         type: array
@@ -114,6 +122,7 @@ properties:
       max_duration_s: {$ref: "#/$defs/positive"}
       max_nfev: {type: integer, minimum: 1}
       tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+      starts: {type: array, minItems: 1, items: {$ref: "#/$defs/damper_overrides"}}
 
   protocol:
     type: object

@@ -3,8 +3,7 @@ from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
 calibrate_testbed(
-    snakemake.params.data_dir,
-    snakemake.params.pattern,
+    list(snakemake.input),
     snakemake.params.testbed,
     snakemake.params.calibration,
     snakemake.output.testbed,

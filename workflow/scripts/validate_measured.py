@@ -4,8 +4,7 @@ from mrcascade.workflow_support import log_to
 log_to(snakemake.log[0])
 validate_measured(
     snakemake.input.testbed,
-    snakemake.params.data_dir,
-    snakemake.params.pattern,
+    list(snakemake.input.files),
     snakemake.params.calibration_files,
     snakemake.output.csv,
     snakemake.output.md,

@@ -6,7 +6,9 @@ the simulated force is compared with the measured one over the whole record.
 The residual of file ``j`` is scaled by ``1/(RMS(F_j) sqrt(N_j))``, so the cost
 is the sum over files of ``NRMSE_j**2`` and every file weighs the same however
 long it is.  Positive parameters are fitted in log space, the accumulator
-force ``f0`` linearly; the others stay at their configured values.
+force ``f0`` linearly; the others stay at their configured values.  A local
+optimiser (trust-region reflective) started from a few shapes of the
+hysteresis (multi-start, ``CalibrationSettings.starts``) keeps the best fit.
 """
 
 from __future__ import annotations
@@ -22,14 +24,13 @@ import pandas as pd
 from scipy.optimize import least_squares
 
 from ..data import DamperData
-from ..metrics import nrmse
+from ..metrics import nrmse, rms
 from ..signals import Excitation
 from .params import DamperParams
 from .rig import Testbed
 
 log = logging.getLogger(__name__)
 
-settings_verbose = 0
 LINEAR_PARAMETERS = {"f0": 100.0}  # fitted linearly, with this scale [N]
 
 
@@ -46,9 +47,12 @@ class CalibrationSettings:
     max_duration_s : float
         Each measured record is cut to its first ``max_duration_s`` seconds [s].
     max_nfev : int
-        Largest number of cost evaluations of the optimiser.
+        Largest number of cost evaluations of each local fit (finite-difference
+        Jacobian evaluations not counted).
     tolerance : float
         ``ftol`` and ``xtol`` of :func:`scipy.optimize.least_squares` [-].
+    starts : tuple of dict
+        Multi-start: each entry overrides damper start values for one local fit.
     """
 
     parameters: tuple[str, ...]
@@ -56,6 +60,7 @@ class CalibrationSettings:
     max_duration_s: float
     max_nfev: int
     tolerance: float
+    starts: tuple[dict, ...] = ({},)
 
     @classmethod
     def from_mapping(cls, m: dict) -> CalibrationSettings:
@@ -65,6 +70,7 @@ class CalibrationSettings:
             float(m["max_duration_s"]),
             int(m["max_nfev"]),
             float(m["tolerance"]),
+            tuple(dict(d) for d in m.get("starts", [{}])) or ({},),
         )
 
 
@@ -76,11 +82,12 @@ class CalibrationResult:
     initial: DamperParams
     table: pd.DataFrame  # file, amplitude_mm, frequency_Hz, current_A, nrmse (and nrmse_initial)
     fit: pd.DataFrame  # test_id, time_s, force_N measured, force_model_N
-    cost_initial: float
-    cost_final: float
-    nfev: int
+    starts: tuple[StartResult, ...]  # every local fit, in the order of settings.starts
     wall_time_s: float
-    message: str
+
+    @property
+    def best(self) -> StartResult:
+        return min(self.starts, key=lambda f: f.cost_final)
 
 
 def excitations_from_measured(data: DamperData, max_duration_s: float = math.inf) -> list[Excitation]:
@@ -130,35 +137,49 @@ def fit_table(testbed: Testbed, data: DamperData, excitations: list[Excitation])
     return pd.DataFrame(rows), pd.concat(fits, ignore_index=True)
 
 
-def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) -> CalibrationResult:
-    """Fit ``settings.parameters`` of ``base.damper`` to the measured ``data`` (see module docs)."""
-    start = time.perf_counter()
-    names = list(settings.parameters)
-    unknown = [n for n in names if n not in DamperParams.UNITS]
-    if unknown:
-        raise KeyError(f"calibration.parameters: unknown damper parameter(s) {unknown}")
-    excitations = excitations_from_measured(data, settings.max_duration_s)
-    measured = np.concatenate([data.test(e.test_id)["force_N"].to_numpy()[: len(e.time_s)] for e in excitations])
+def _residual_weights(excitations: list[Excitation], measured: np.ndarray) -> np.ndarray:
     lengths = [len(e.time_s) for e in excitations]
-    weights = np.concatenate(
-        [np.full(n, 1.0 / (math.sqrt(n) * float(np.sqrt(np.mean(f**2)))))
-         for n, f in zip(lengths, np.split(measured, np.cumsum(lengths)[:-1]), strict=True)]
-    )  # fmt: skip
+    pieces = np.split(measured, np.cumsum(lengths)[:-1])
+    return np.concatenate([np.full(n, 1.0 / (math.sqrt(n) * rms(f))) for n, f in zip(lengths, pieces, strict=True)])
+
+
+@dataclass(frozen=True)
+class StartResult:
+    """One local least-squares fit of the multi-start calibration."""
+
+    start: dict
+    damper: DamperParams
+    cost_initial: float
+    cost_final: float
+    nfev: int
+    message: str
+
+
+def fit_from(
+    base: Testbed, names: list[str], excitations: list[Excitation], measured: np.ndarray, settings: CalibrationSettings
+) -> StartResult:
+    """Local least-squares fit of ``names`` from the damper of ``base``."""
     p0 = dataclasses.asdict(base.damper)
     for n in names:
         if n not in LINEAR_PARAMETERS and p0[n] <= 0:
-            raise ValueError(f"testbed.damper.{n}: initial value must be positive to be fitted in log space")
+            raise ValueError(f"testbed.damper.{n}: start value must be positive to be fitted in log space")
+    weights = _residual_weights(excitations, measured)
 
     def unpack(theta: np.ndarray) -> DamperParams:
         values = dict(p0)
         for n, th in zip(names, theta, strict=True):
-            values[n] = th * LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.exp(th)
+            values[n] = float(th * LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.exp(th))
         return DamperParams(**values)
 
     theta0 = np.array([p0[n] / LINEAR_PARAMETERS[n] if n in LINEAR_PARAMETERS else math.log(p0[n]) for n in names])
     span = math.log(settings.bound_factor)
-    lower = np.array([-50.0 if n in LINEAR_PARAMETERS else t - span for n, t in zip(names, theta0, strict=True)])
-    upper = np.array([50.0 if n in LINEAR_PARAMETERS else t + span for n, t in zip(names, theta0, strict=True)])
+    linear = np.array([n in LINEAR_PARAMETERS for n in names])
+    lower = np.where(linear, -50.0, theta0 - span)
+    upper = np.where(linear, 50.0, theta0 + span)
+    if "n" in names:  # the Bouc-Wen exponent stays within the schema's [1, 10]
+        k = names.index("n")
+        lower[k], upper[k] = max(lower[k], 0.0), min(upper[k], math.log(10.0))
+        theta0[k] = min(max(theta0[k], lower[k] + 1e-9), upper[k] - 1e-9)
 
     def residuals(theta: np.ndarray) -> np.ndarray:
         sim = simulate_measured(base.replace(damper=unpack(theta)), excitations)
@@ -167,16 +188,39 @@ def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) ->
 
     r0 = residuals(theta0)
     sol = least_squares(
-        residuals, theta0, bounds=(lower, upper), method="trf", x_scale=1.0, verbose=settings_verbose,
+        residuals, theta0, bounds=(lower, upper), method="trf", x_scale=1.0,
         diff_step=1e-4, ftol=settings.tolerance, xtol=settings.tolerance, max_nfev=settings.max_nfev,
     )  # fmt: skip
-    fitted = base.replace(damper=unpack(sol.x))
-    table, fit = fit_table(fitted, data, excitations)
-    table0, _ = fit_table(base, data, excitations)
-    table["nrmse_initial"] = table0["nrmse"].to_numpy()
-    wall = time.perf_counter() - start
-    log.info("calibration: cost %.4g -> %.4g in %d evaluations, %.1f s: %s",
-             0.5 * float(r0 @ r0), sol.cost, sol.nfev, wall, sol.message)  # fmt: skip
-    return CalibrationResult(
-        fitted, base.damper, table, fit, 0.5 * float(r0 @ r0), float(sol.cost), int(sol.nfev), wall, str(sol.message)
-    )
+    return StartResult({}, unpack(sol.x), 0.5 * float(r0 @ r0), float(sol.cost), int(sol.nfev), str(sol.message))
+
+
+def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) -> CalibrationResult:
+    """Fit ``settings.parameters`` of ``base.damper`` to the measured ``data`` (see module docs).
+
+    Multi-start: one local fit from the damper of ``base`` with each entry of
+    ``settings.starts`` applied over it; the fit of least cost is kept.
+    """
+    t_start = time.perf_counter()
+    names = list(settings.parameters)
+    unknown = [n for n in names if n not in DamperParams.UNITS]
+    if unknown:
+        raise KeyError(f"calibration.parameters: unknown damper parameter(s) {unknown}")
+    excitations = excitations_from_measured(data, settings.max_duration_s)
+    measured = np.concatenate([data.test(e.test_id)["force_N"].to_numpy()[: len(e.time_s)] for e in excitations])
+    fits = []
+    for k, overrides in enumerate(settings.starts):
+        start_damper = dataclasses.replace(base.damper, **overrides)
+        fit = dataclasses.replace(
+            fit_from(base.replace(damper=start_damper), names, excitations, measured, settings), start=dict(overrides)
+        )
+        log.info("calibration start %d %s: cost %.4g -> %.4g in %d evaluations: %s",
+                 k, overrides, fit.cost_initial, fit.cost_final, fit.nfev, fit.message)  # fmt: skip
+        fits.append(fit)
+    best = min(fits, key=lambda f: f.cost_final)
+    fitted = base.replace(damper=best.damper)
+    table, series = fit_table(fitted, data, excitations)
+    initial = base.replace(damper=dataclasses.replace(base.damper, **best.start))
+    table["nrmse_initial"] = fit_table(initial, data, excitations)[0]["nrmse"].to_numpy()
+    wall = time.perf_counter() - t_start
+    log.info("calibration: best start %s, cost %.4g, %.1f s", best.start, best.cost_final, wall)
+    return CalibrationResult(fitted, initial.damper, table, series, tuple(fits), wall)
