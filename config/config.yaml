@@ -70,7 +70,7 @@ testbed:
 calibration:
   # Damper parameters fitted by least squares on the free-run force of every file
   # in measured.calibration_dir (cost: sum over files of NRMSE^2).
-  parameters: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, n, i_sat]
+  parameters: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, i_sat]   # n is set per start
   bound_factor: 100.0        # positive parameters stay within [p0/f, p0*f] [-]
   max_duration_s: 20.0       # each measured record is cut to its first 20 s [s]
   max_nfev: 20               # largest number of cost evaluations of each local fit
@@ -89,7 +89,8 @@ protocol:
     # (Table 1 prints 20 mm, which would give 0.020-0.209 m/s).  See ERRATA.md.
     amplitude_mm: null
     currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
-    cycles: 3              # stroke cycles per test [-]
+    cycles: 3              # full-amplitude stroke cycles per test [-]
+    ramp_cycles: 1.0       # amplitude ramp-in from rest before them [cycles]
   current_steps:
     # Excitation of the force dynamics for the linear-block identification:
     # random current steps while the piston moves at constant speed both ways.

@@ -11,7 +11,13 @@ from mrcascade.data import DamperData
 from mrcascade.metrics import nrmse
 from mrcascade.protocol import sine_amplitude_m
 from mrcascade.signals import sine_stroke
-from mrcascade.testbed.calibration import CalibrationSettings, calibrate, excitations_from_measured
+from mrcascade.testbed.calibration import (
+    CalibrationSettings,
+    ParameterSweep,
+    calibrate,
+    excitations_from_measured,
+    simulate_measured,
+)
 from mrcascade.testbed.rig import Testbed
 
 FITTED = ("alpha_a", "alpha_b", "c0_a", "c0_b", "c1_a", "c1_b")
@@ -74,3 +80,19 @@ def test_velocity_drive_is_the_derivative_of_the_displacement(truth_and_data):
     _, data = truth_and_data
     exc = excitations_from_measured(data)[0]
     np.testing.assert_allclose(exc.velocity_m_s, np.gradient(exc.displacement_m, exc.time_s))
+
+
+def test_parameter_sweep_equals_separate_simulations(truth_and_data):
+    truth, data = truth_and_data
+    exc = excitations_from_measured(data)
+    other = dataclasses.replace(truth.damper, alpha_b=1.2 * truth.damper.alpha_b)
+    forces = ParameterSweep(truth, exc).forces([truth.damper, other])
+    np.testing.assert_array_equal(forces[0], simulate_measured(truth, exc))
+    np.testing.assert_array_equal(forces[1], simulate_measured(truth.replace(damper=other), exc))
+
+
+def test_duplicated_test_ids_are_rejected(truth_and_data):
+    truth, _ = truth_and_data
+    exc = true_excitations(truth)[:1]
+    with pytest.raises(ValueError, match="duplicated test id"):
+        truth.respond(exc + exc)

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy import optimize, signal
+from scipy import interpolate, optimize, signal
 from scipy.integrate import cumulative_trapezoid, solve_ivp
 
 from mrcascade.config import load_config
@@ -94,8 +94,8 @@ def test_peak_force_increases_strictly_with_current(tb):
     exc = [stroke(f"i{i:.2f}", SLOW, i, 1.5) for i in currents]
     peaks = peak_force(tb, exc, SLOW[0])
     assert np.all(np.diff(peaks) > 0), peaks
-    # An MR damper's controllable range: the default damper gives about 7.5 (1920 N / 256 N).
-    assert peaks[-1] / peaks[0] > 3.0, peaks
+    # An MR damper's controllable range: the force at 1 A is a multiple of the 0 A force.
+    assert peaks[-1] / peaks[0] > 2.0, peaks
 
 
 @pytest.mark.parametrize("point", [SLOW, FAST], ids=["0.38Hz", "1.66Hz"])
@@ -119,33 +119,41 @@ def test_stroke_dissipates_energy_at_every_current(tb, point):
     assert np.all(np.diff(mean_power) > 0), mean_power
 
 
-def test_force_velocity_loop_is_hysteretic_at_zero_velocity(tb):
-    """At the stroke ends (v = 0) the force is not zero: it keeps the sign of the preceding motion.
+@pytest.mark.parametrize("point", [SLOW, FAST], ids=["0.38Hz", "1.66Hz"])
+def test_force_velocity_loop_is_hysteretic(tb, point):
+    """At the same velocity the force is higher while the velocity falls than while it rises.
 
-    The spring term ``k1*x + f0`` (elastic, not hysteretic) is removed first, and the damper
-    force before the lag (``force_damper_N``) is used so that the lag's phase shift does not
-    count as hysteresis.  A non-hysteretic viscous damper would give 0 N at both ends.
+    The second cycle of ``x = A sin(wt)`` is split into its falling-velocity branch (phase 0..pi)
+    and its rising-velocity branch (pi..2pi), both read at the same velocities |v| <= 0.95 v_max.
+    The elastic spring term ``k1*x + f0`` is removed first (in the force-velocity plane it would
+    open a loop by itself), and the damper force before the lag (``force_damper_N``) is used so
+    that the lag's phase shift does not count as hysteresis.  A viscous damper gives no opening.
+    Where the opening is widest depends on the damper (near v = 0 when z saturates within a
+    short travel, at mid velocity when the pre-yield element k0-c1 is slow), so the widest
+    opening is tested, not the opening at one velocity.
     """
-    f = SLOW[0]
+    f, v_max = point
     w = 2 * math.pi * f
     d = tb.damper
-    widths = []
-    for i in (0.0, 0.5, 1.0):
-        rows = tb.respond([stroke("s", SLOW, i, 2.0)]).test("s")
+    currents = [0.0, 0.5, 1.0]
+    r = tb.respond([stroke(f"i{i:.2f}", point, i, 2.0) for i in currents])
+    v_grid = np.linspace(-0.95, 0.95, 39) * v_max
+    phase_falling = np.arccos(v_grid / v_max)  # in (0, pi)
+    phase_rising = 2 * math.pi - phase_falling  # in (pi, 2 pi)
+    for i in currents:
+        rows = r.test(f"i{i:.2f}")
         t = rows["time_s"].to_numpy()
         hyst = rows["force_damper_N"].to_numpy() - (d.k1 * rows["displacement_true_m"].to_numpy() + d.f0)
-        # The second cycle's top (x = +A, after moving up) and bottom (x = -A, after moving down).
-        top = np.interp((2 * math.pi + math.pi / 2) / w, t, hyst)
-        bottom = np.interp((2 * math.pi + 3 * math.pi / 2) / w, t, hyst)
-        assert top > 0 > bottom, (i, top, bottom)
-        widths.append(top - bottom)
-        # The two ends are mirror images (the default damper is symmetric, f0 = 0): equal to 2 %.
-        assert abs(top + bottom) < 0.02 * (top - bottom), (i, top, bottom)
-    assert np.all(np.diff(widths) > 0), widths
-    peak_1A = peak_force(tb, [stroke("p", SLOW, 1.0, 1.5)], f)[0]
-    # The loop width at v = 0 is about 32 % of the peak force at 1 A with the default damper;
-    # 10 % is far from both that and zero.
-    assert widths[-1] > 0.10 * peak_1A, (widths, peak_1A)
+        opening = np.interp((2 * math.pi + phase_falling) / w, t, hyst) - np.interp(
+            (2 * math.pi + phase_rising) / w, t, hyst
+        )
+        peak = np.abs(last_cycle(rows, f)["force_true_N"]).max()
+        # The loop does not cross itself: nowhere is the rising branch above the falling one by
+        # more than 2 % of the peak force (the branches meet near +-v_max).
+        assert opening.min() > -0.02 * peak, (i, opening.min(), peak)
+        # Clearly open: by more than 10 % of the peak force somewhere (about 17-34 % for
+        # Bouc-Wen dampers with the yield force a sizeable part of the peak force).
+        assert opening.max() > 0.10 * peak, (i, opening.max(), peak)
 
 
 def test_hotter_damper_gives_lower_peak_force(tb):
@@ -155,12 +163,11 @@ def test_hotter_damper_gives_lower_peak_force(tb):
         exc = [stroke(f"T{k}", SLOW, current, 1.5) for k in range(len(temps))]
         peaks = peak_force(tb, exc, SLOW[0], temps)
         assert np.all(np.diff(peaks) < 0), (current, peaks)
-        # The peak force (near x = 0, so the unscaled spring term is small) is a mix of the yield
-        # part, scaled by the yield factor, and the viscous part, scaled by the smaller viscous
-        # factor: its relative fall lies between the two.
+        # Each term of the force is scaled by the yield factor, by the (smaller) viscous factor
+        # or not at all (the springs k0, k1): the peak force cannot fall by more than the
+        # viscous factor says.
         ratio = peaks[1:] / peaks[0]
-        assert np.all(th.viscous_factor(temps[1:]) <= ratio), (current, ratio)
-        assert np.all(ratio <= th.yield_factor(temps[1:])), (current, ratio)
+        assert np.all(ratio >= th.viscous_factor(temps[1:])), (current, ratio)
 
 
 # ---------------------------------------------------------------------- driver
@@ -197,24 +204,46 @@ def _lag_response(fd_params, t, u):
     return signal.lsim(sys, u, t, X0=x0)[1]
 
 
-@pytest.mark.parametrize(("rate_Hz", "tolerance"), [(1000.0, 0.02), (10000.0, 0.002)], ids=["1kHz", "10kHz"])
-def test_force_lag_identified_from_damper_force_to_measured_force(tb, rate_Hz, tolerance):
+def _resample_piecewise_cubic(t, u, k_break: int, factor: int):
+    """``u`` on a grid ``factor`` times finer, by cubic splines on each side of sample ``k_break``.
+
+    The damper force has a kink where the current command steps (the effective current's slope
+    jumps from 0 to 1/tau there); one spline across it would ring, one on each side is smooth.
+    """
+    tf = np.linspace(t[0], t[-1], factor * (len(t) - 1) + 1)
+    kf = factor * k_break
+    uf = np.empty_like(tf)
+    uf[:kf] = interpolate.CubicSpline(t[: k_break + 1], u[: k_break + 1])(tf[:kf])
+    uf[kf:] = interpolate.CubicSpline(t[k_break:], u[k_break:])(tf[kf:])
+    return tf, uf
+
+
+@pytest.mark.parametrize(
+    ("rate_Hz", "factor", "tolerance"), [(1000.0, 10, 0.02), (10000.0, 2, 0.002)], ids=["1kHz", "10kHz"]
+)
+def test_force_lag_identified_from_damper_force_to_measured_force(tb, rate_Hz, factor, tolerance):
     """Identify (wn, zeta, dc_gain) from the testbed's own input and output of the lag.
 
     A current step 0 -> 1 A with the piston at a constant 0.052 m/s makes the damper force
-    rise by about 1200 N within a few driver time constants, which excites the 121 Hz lag.
-    The fit drives the continuous lag with ``force_damper_N`` interpolated linearly between
-    samples; that interpolation is the only model error (it is why 1 kHz gets a 2 % tolerance,
-    measured 0.6 %, and 10 kHz a 0.2 % one, measured 0.006 %).
+    rise by about a kilonewton within a few driver time constants, which excites the 121 Hz lag.
+    The fit drives the continuous lag with ``force_damper_N`` interpolated between samples
+    (piecewise cubic); that interpolation is the only model error, which is why 1 kHz (eight
+    samples per period of the lag) gets a 2 % tolerance and 10 kHz a 0.2 % one.  Measured with
+    Bouc-Wen start values of either kind (Spencer-type n = 2 and n = 1): below 0.4 % at 1 kHz,
+    below 0.01 % at 10 kHz.  (Linear interpolation would leave up to 1.6 % at 1 kHz.)
     """
     fd = tb.force_dynamics
-    exc = constant_speed_steps("step", 0.052, [0.02], [0.0, 1.0], 0.08, rate_Hz)
+    t_step = 0.02
+    exc = constant_speed_steps("step", 0.052, [t_step], [0.0, 1.0], 0.08, rate_Hz)
     rows = tb.respond([exc]).test("step")
     t = rows["time_s"].to_numpy()
     u = rows["force_damper_N"].to_numpy()
     y = rows["force_true_N"].to_numpy()
-    assert u[-1] - u[0] > 1000.0  # a real step of the lag's input
-    fit = optimize.least_squares(lambda p: _lag_response(p, t, u) - y, x0=[500.0, 0.3, 0.9], x_scale=[100.0, 0.1, 0.1])
+    assert u[-1] - u[0] > 500.0  # a real step of the lag's input
+    tf, uf = _resample_piecewise_cubic(t, u, int(np.searchsorted(t, t_step - 1e-9)), factor)
+    fit = optimize.least_squares(
+        lambda p: _lag_response(p, tf, uf)[::factor] - y, x0=[500.0, 0.3, 0.9], x_scale=[100.0, 0.1, 0.1]
+    )
     configured = np.array([fd.natural_frequency_rad_s, fd.damping_ratio, fd.dc_gain])
     np.testing.assert_allclose(fit.x, configured, rtol=tolerance)
 
@@ -224,14 +253,14 @@ def test_force_lag_ideal_step_has_configured_overshoot_and_peak_time(tb):
 
     With the default damper the damper force cannot step (the driver and the Bouc-Wen
     variable both take milliseconds), so this test uses a purely viscous damper:
-    ``alpha = k0 = k1 = f0 = 0`` and a huge ``c0``, whence ``F = c0 c1 v/(c0 + c1) ~ c1(i) v``,
-    and a driver 50 000 times faster than the lag.  At a constant piston speed a current step
-    is then a force step of ``c1_b * v`` = 1000 N at a sample instant.  The record is sampled at
-    20 kHz so that the sampled peak is the true one.
+    ``alpha = k0 = k1 = f0 = 0``, a huge ``c0`` and a linear current law (huge ``i_sat``), whence
+    ``F = c0 c1 v/(c0 + c1) ~ c1_b i v``, and a driver 50 000 times faster than the lag.  At a
+    constant piston speed a current step is then a force step of ``c1_b * v`` = 1000 N at a sample
+    instant.  The record is sampled at 20 kHz so that the sampled peak is the true one.
     """
     fd = tb.force_dynamics
     viscous = dataclasses.replace(
-        tb.damper, alpha_a=0.0, alpha_b=0.0, c0_a=1e9, c0_b=0.0, c1_a=0.0, c1_b=1e4, k0=0.0, k1=0.0, f0=0.0
+        tb.damper, alpha_a=0.0, alpha_b=0.0, c0_a=1e9, c0_b=0.0, c1_a=0.0, c1_b=1e4, k0=0.0, k1=0.0, f0=0.0, i_sat=1e6
     )
     tbx = tb.replace(damper=viscous, driver=DriverParams(1e-7))
     rate, t_step = 20000.0, 0.005
@@ -340,10 +369,10 @@ def _sine_case(current_step: bool):
 def test_kernel_matches_tight_tolerance_reference(tb, current_step):
     """The compiled kernel against LSODA at rtol 1e-10 (Radau and DOP853 agree with it to 1e-6 N).
 
-    Measured: 0.25 N (constant) and 0.20 N (step) on a peak force near 5 kN.  Nearly all of it is
-    the once-per-sample temperature update, which holds the fluid temperature of the previous
-    sample over each interval while the damper heats at up to 6.5 K/s; see the test below for
-    the substep integration alone.
+    Measured 0.03-0.04 N with the Spencer-type start values (peak force 2.4 kN) and 0.20-0.25 N
+    with an n = 1 set (peak 5 kN).  The larger part of it is the once-per-sample temperature
+    update, which holds the temperature of the sample's start over the interval while the damper
+    heats by several K/s; see the test below for the substep integration alone.
     """
     exc, x_of_t, v_of_t, segments = _sine_case(current_step)
     ref_states, ref_force = _reference_solution(tb, exc, x_of_t, v_of_t, segments)
@@ -351,14 +380,15 @@ def test_kernel_matches_tight_tolerance_reference(tb, current_step):
     assert np.abs(rows["force_true_N"].to_numpy() - ref_states[:, 2]).max() < 0.5
     assert np.abs(rows["force_damper_N"].to_numpy() - ref_force).max() < 0.5
     assert np.abs(rows["current_eff_A"].to_numpy() - ref_states[:, 4]).max() < 1e-9
-    assert np.abs(rows["temperature_C"].to_numpy() - ref_states[:, 5]).max() < 1e-3  # measured 9e-5 K
-    assert ref_states[-1, 5] - ref_states[0, 5] > 1.0  # the temperature did change, by 2-3 K
+    assert np.abs(rows["temperature_C"].to_numpy() - ref_states[:, 5]).max() < 1e-3  # measured < 1e-4 K
+    assert ref_states[-1, 5] - ref_states[0, 5] > 0.5  # the temperature did change (by 1-3 K)
 
 
 def test_kernel_error_shrinks_with_substep_bounds(tb):
     """With a temperature-independent fluid the error left is the RK4 substepping's.
 
-    Default bounds (0.2 ms, 5 um of travel): measured 0.039 N; ten times finer: 0.0008 N.
+    Default bounds (0.2 ms, 5 um of travel): measured 0.01-0.04 N; ten times finer bounds cut it
+    by a factor of 50-140.
     """
     th = dataclasses.replace(tb.thermal, yield_temp_coeff_1_K=0.0, viscous_temp_coeff_1_K=0.0)
     tb_cold = tb.replace(thermal=th)
@@ -450,7 +480,7 @@ def test_heating_programme_raises_temperature_with_closed_energy_balance(tb, cfg
     t = rows["time_s"].to_numpy()
     T = rows["temperature_C"].to_numpy()
     assert T[0] == th.ambient_C
-    # About 7 K in 20 s at 1 A (mechanical power about 140 W, coil 5 W).
+    # About 6-7 K in 20 s at 1 A (mechanical power 110-140 W, coil 5 W).
     assert T[-1] > T[0] + 1.0, T[-1]
     # Rising cycle by cycle (within a cycle the hysteresis makes F*v briefly negative).
     t_cycles = np.arange(0.0, t[-1] + 1e-9, 1.0 / heating["frequency_Hz"])

@@ -58,7 +58,7 @@ def calibrate_testbed(
                 "message": f.message,
             }
             for f in result.starts
-        ],  # fmt: skip
+        ],
     }
     log.info("calibration summary: %s", summary)
     result.testbed.save(testbed_out, {"calibration": summary})
@@ -118,13 +118,14 @@ def validate_measured(testbed_path: str, files: list[str], calibration_files: li
     tables.write_table(table, csv, md, "Testbed against measured validation data", notes)
 
 
-def table1(data_path: str, reference_path: str, csv: str, md: str) -> None:
+def table1(data_path: str, reference_path: str, ramp_cycles: float, csv: str, md: str) -> None:
     room = read_parquet(data_path)
-    table = tables.table1(room, tables.read_reference_values(reference_path))
+    table = tables.table1(room, tables.read_reference_values(reference_path), ramp_cycles)
     tables.write_table(
         table, csv, md, "Table 1: input signals",
-        "Amplitude and maximum speed measured on the generated room-temperature data (median over currents); "
-        "*_paper: as printed in the paper's Table 1.",
+        "Measured on the generated room-temperature data after the ramp-in (median over currents): "
+        "amplitude from the encoder, max_speed from the filtered velocity channel, fitted_speed from a sine "
+        "fitted to the encoder displacement; *_paper: as printed in the paper's Table 1.",
     )  # fmt: skip
 
 

@@ -40,7 +40,11 @@ def sine_excitations(sine_cfg: dict, rate_Hz: float) -> list[Excitation]:
     for f, v in zip(sine_cfg["frequencies_Hz"], sine_cfg["peak_speeds_m_s"], strict=True):
         amp = sine_amplitude_m(f, v, sine_cfg["amplitude_mm"])
         for i in sine_cfg["currents_A"]:
-            out.append(sine_stroke(sine_test_id(f, i), f, amp, i, sine_cfg["cycles"], rate_Hz))
+            out.append(
+                sine_stroke(
+                    sine_test_id(f, i), f, amp, i, sine_cfg["cycles"], rate_Hz, ramp_cycles=sine_cfg["ramp_cycles"]
+                )
+            )
     return out
 
 

@@ -138,6 +138,9 @@ def write_recording(
     tmp_path = Path(tmp_name)
     try:
         _write_rrd(tmp_path, series, application_id=application_id, name=path.stem, blueprint=blueprint)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp creates 0600; give the usual permissions
         os.replace(tmp_path, path)
     except BaseException:
         tmp_path.unlink(missing_ok=True)

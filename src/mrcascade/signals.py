@@ -39,6 +39,8 @@ class Excitation:
 
     def __post_init__(self):
         n = len(self.time_s)
+        if n < 2:
+            raise ValueError(f"{self.test_id}: an excitation needs at least 2 samples, got {n}")
         for name in ("displacement_m", "velocity_m_s", "current_cmd_A"):
             if len(getattr(self, name)) != n:
                 raise ValueError(f"{self.test_id}: {name} has {len(getattr(self, name))} samples, time has {n}")
@@ -58,8 +60,14 @@ def sine_stroke(
     cycles: float,
     rate_Hz: float,
     kind: str = "sine",
+    ramp_cycles: float = 0.0,
 ) -> Excitation:
-    """Sinusoidal stroke ``x = A sin(2 pi f t)`` from mid-stroke at a constant current.
+    """Sinusoidal stroke ``x = A e(t) sin(2 pi f t)`` from mid-stroke at a constant current.
+
+    The envelope ``e`` rises as ``sin(pi t / (2 T_r))**2`` over the first
+    ``ramp_cycles`` cycles ``T_r`` and is 1 afterwards, so the piston starts at
+    rest (a real actuator cannot jump to full speed); ``cycles`` full-amplitude
+    cycles follow the ramp.
 
     Parameters
     ----------
@@ -73,15 +81,24 @@ def sine_stroke(
         Number of stroke cycles [-].
     rate_Hz : float
         Sample rate [Hz].
+    ramp_cycles : float
+        Duration of the amplitude ramp-in, in stroke cycles [-]; 0 starts at full speed.
     """
-    t = sample_times(cycles / frequency_Hz, rate_Hz)
+    t_ramp = ramp_cycles / frequency_Hz
+    t = sample_times((cycles + ramp_cycles) / frequency_Hz, rate_Hz)
     w = 2 * math.pi * frequency_Hz
+    env, denv = np.ones_like(t), np.zeros_like(t)
+    if t_ramp > 0:
+        m = t < t_ramp
+        phase = 0.5 * math.pi * t[m] / t_ramp
+        env[m] = np.sin(phase) ** 2
+        denv[m] = math.pi / t_ramp * np.sin(phase) * np.cos(phase)
     return Excitation(
         test_id,
         kind,
         t,
-        amplitude_m * np.sin(w * t),
-        amplitude_m * w * np.cos(w * t),
+        amplitude_m * env * np.sin(w * t),
+        amplitude_m * (denv * np.sin(w * t) + env * w * np.cos(w * t)),
         np.full_like(t, current_A),
         {"frequency_Hz": frequency_Hz, "amplitude_m": amplitude_m, "current_level_A": current_A},
     )
@@ -94,7 +111,7 @@ def constant_speed_stroke(
 
     The velocity is ``+speed`` or ``-speed`` and reverses along a half cosine
     lasting ``reversal_s`` [s] (finite actuator acceleration, peak
-    ``pi*speed/reversal_s``).  Starts at ``-A`` moving up.
+    ``pi*speed/reversal_s``).  Starts at rest at the bottom turning point.
 
     Returns
     -------
@@ -105,7 +122,7 @@ def constant_speed_stroke(
     # leg covers the full 2A.
     leg = 2 * amplitude_m / speed_m_s
     period = 2 * (leg + reversal_s)
-    tau = np.mod(t, period)
+    tau = np.mod(t + 0.5 * reversal_s, period)  # t = 0 in the middle of a bottom reversal: at rest
     v = np.empty_like(t)
     # bottom reversal, [0, reversal_s): -v -> +v
     m = tau < reversal_s

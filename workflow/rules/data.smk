@@ -6,7 +6,7 @@ rule calibrate_testbed:
         CALIBRATION_FILES,
     output:
         testbed="results/testbed/calibrated_testbed.json",
-        table="results/tables/testbed_calibration.csv",
+        table=report("results/tables/testbed_calibration.csv", caption="../report/testbed_calibration.rst", category="Testbed"),
         md="results/tables/testbed_calibration.md",
         fit="results/testbed/calibration_fit.parquet",
     log:
@@ -89,7 +89,7 @@ rule validate_measured:
         testbed="results/testbed/calibrated_testbed.json",
         files=VALIDATION_FILES,
     output:
-        csv="results/tables/measured_validation.csv",
+        csv=report("results/tables/measured_validation.csv", caption="../report/measured_validation.rst", category="Testbed"),
         md="results/tables/measured_validation.md",
     log:
         "logs/tables/measured_validation.log",
@@ -110,10 +110,12 @@ rule table1:
         data="results/data/room.parquet",
         reference="resources/reference_values.csv",
     output:
-        csv="results/tables/table1.csv",
+        csv=report("results/tables/table1.csv", caption="../report/table1.rst", category="Tables"),
         md="results/tables/table1.md",
     log:
         "logs/tables/table1.log",
+    params:
+        ramp_cycles=config["protocol"]["sine"]["ramp_cycles"],
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -131,7 +133,11 @@ rule testbed_characteristics:
         room="results/data/room.parquet",
         reference="resources/reference_values.csv",
     output:
-        csv="results/tables/testbed_characteristics.csv",
+        csv=report(
+            "results/tables/testbed_characteristics.csv",
+            caption="../report/testbed_characteristics.rst",
+            category="Testbed",
+        ),
         md="results/tables/testbed_characteristics.md",
     log:
         "logs/tables/testbed_characteristics.log",
@@ -152,7 +158,7 @@ rule fig02:
         "results/data/room.parquet",
     output:
         pdf="paper_figs/fig02.pdf",
-        png="paper_figs/fig02.png",
+        png=report("paper_figs/fig02.png", caption="../report/fig02.rst", category="Figures"),
     log:
         "logs/figures/fig02.log",
     params:
@@ -173,7 +179,7 @@ rule calibration_fit_figure:
         fit="results/testbed/calibration_fit.parquet",
         table="results/tables/testbed_calibration.csv",
     output:
-        png="results/figures/calibration_fit.png",
+        png=report("results/figures/calibration_fit.png", caption="../report/calibration_fit.rst", category="Testbed"),
         pdf="results/figures/calibration_fit.pdf",
     log:
         "logs/figures/calibration_fit.log",

@@ -132,13 +132,14 @@ properties:
       sine:
         type: object
         additionalProperties: false
-        required: [frequencies_Hz, peak_speeds_m_s, amplitude_mm, currents_A, cycles]
+        required: [frequencies_Hz, peak_speeds_m_s, amplitude_mm, currents_A, cycles, ramp_cycles]
         properties:
           frequencies_Hz: {type: array, minItems: 1, items: {$ref: "#/$defs/frequency"}}
           peak_speeds_m_s: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, maximum: 2}}
           amplitude_mm: {oneOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, maximum: 100}]}
           currents_A: {$ref: "#/$defs/currents"}
           cycles: {type: number, exclusiveMinimum: 0, maximum: 100}
+          ramp_cycles: {type: number, minimum: 0, maximum: 10}
       current_steps:
         type: object
         additionalProperties: false

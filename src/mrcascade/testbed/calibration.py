@@ -26,12 +26,14 @@ from scipy.optimize import least_squares
 from ..data import DamperData
 from ..metrics import nrmse, rms
 from ..signals import Excitation
+from . import kernel
 from .params import DamperParams
 from .rig import Testbed
 
 log = logging.getLogger(__name__)
 
 LINEAR_PARAMETERS = {"f0": 100.0}  # fitted linearly, with this scale [N]
+DIFF_STEP = 1e-4  # relative finite-difference step of the Jacobian (in fitted coordinates)
 
 
 @dataclass(frozen=True)
@@ -114,6 +116,34 @@ def simulate_measured(testbed: Testbed, excitations: list[Excitation]) -> np.nda
     return testbed.respond(excitations).frame["force_true_N"].to_numpy()
 
 
+class ParameterSweep:
+    """Free-run forces of one set of excitations under many damper parameter sets, in one
+    compiled call (every (parameter set, test) pair is a parallel task), for the
+    finite-difference Jacobian of the calibration."""
+
+    def __init__(self, base: Testbed, excitations: list[Excitation]):
+        self.base = base
+        self.n_tests = len(excitations)
+        lengths = np.array([len(e.time_s) for e in excitations])
+        self.n_samples = int(lengths.sum())
+        self.offsets = np.concatenate([[0], np.cumsum(lengths)]).astype(np.int64)
+        self.inputs = [np.concatenate([getattr(e, k) for e in excitations]).astype(float)
+                       for k in ("time_s", "displacement_m", "velocity_m_s", "current_cmd_A")]  # fmt: skip
+
+    def forces(self, dampers: list[DamperParams]) -> np.ndarray:
+        """Force after the lag [N], shape ``(len(dampers), n_samples)``."""
+        k = len(dampers)
+        offsets = np.concatenate(
+            [self.offsets[:-1] + m * self.n_samples for m in range(k)] + [[k * self.n_samples]]
+        ).astype(np.int64)
+        P = np.repeat(np.array([self.base.replace(damper=d).kernel_vector() for d in dampers]), self.n_tests, axis=0)
+        T0 = np.full(k * self.n_tests, self.base.thermal.ambient_C)
+        out = np.empty((k * self.n_samples, kernel.N_OUT))
+        t, x, v, i = (np.tile(a, k) for a in self.inputs)
+        kernel.simulate_batch(offsets, t, x, v, i, P, T0, out)
+        return out[:, 1].reshape(k, self.n_samples)
+
+
 def fit_table(testbed: Testbed, data: DamperData, excitations: list[Excitation]) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Per-file NRMSE of ``testbed`` on ``data`` and the simulated-against-measured series."""
     sim = testbed.respond(excitations).frame
@@ -181,15 +211,28 @@ def fit_from(
         lower[k], upper[k] = max(lower[k], 0.0), min(upper[k], math.log(10.0))
         theta0[k] = min(max(theta0[k], lower[k] + 1e-9), upper[k] - 1e-9)
 
-    def residuals(theta: np.ndarray) -> np.ndarray:
-        sim = simulate_measured(base.replace(damper=unpack(theta)), excitations)
-        r = (sim - measured) * weights
+    sweep = ParameterSweep(base, excitations)
+
+    def residual_rows(thetas: list[np.ndarray]) -> np.ndarray:
+        r = (sweep.forces([unpack(th) for th in thetas]) - measured) * weights
         return np.where(np.isfinite(r), r, 1e3)
+
+    def residuals(theta: np.ndarray) -> np.ndarray:
+        return residual_rows([theta])[0]
+
+    def jacobian(theta: np.ndarray) -> np.ndarray:
+        # Forward differences (as scipy's '2-point'), all perturbed runs in one parallel call;
+        # a step that would leave the bounds is taken backwards.
+        h = DIFF_STEP * np.maximum(1.0, np.abs(theta))
+        h = np.where(theta + h > upper, -h, h)
+        thetas = [theta] + [theta + h[j] * np.eye(len(theta))[j] for j in range(len(theta))]
+        rows = residual_rows(thetas)
+        return ((rows[1:] - rows[0]) / h[:, None]).T
 
     r0 = residuals(theta0)
     sol = least_squares(
-        residuals, theta0, bounds=(lower, upper), method="trf", x_scale=1.0,
-        diff_step=1e-4, ftol=settings.tolerance, xtol=settings.tolerance, max_nfev=settings.max_nfev,
+        residuals, theta0, jac=jacobian, bounds=(lower, upper), method="trf", x_scale=1.0,
+        ftol=settings.tolerance, xtol=settings.tolerance, max_nfev=settings.max_nfev,
     )  # fmt: skip
     return StartResult({}, unpack(sol.x), 0.5 * float(r0 @ r0), float(sol.cost), int(sol.nfev), str(sol.message))
 

@@ -89,9 +89,12 @@ def _rates(p, alpha, c0, c1, x, v, y, z, q, qd):
     r = v - ydot
     az = abs(z)
     n = p[I_N]
-    if n == 2.0:
+    if n == 2.0:  # fast paths for the common integer exponents
         zn1 = az
         zn = az * az
+    elif n == 1.0:
+        zn1 = 1.0
+        zn = az
     else:
         zn1 = az ** (n - 1.0)
         zn = az**n

@@ -149,6 +149,9 @@ class Testbed:
         """
         if not excitations:
             raise ValueError("no excitations")
+        ids = [e.test_id for e in excitations]
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"duplicated test id(s): {sorted({i for i in ids if ids.count(i) > 1})}")
         n = len(excitations)
         if initial_temperature_C is None:
             initial_temperature_C = self.thermal.ambient_C
