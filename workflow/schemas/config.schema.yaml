@@ -29,14 +29,14 @@ $defs:
       gamma: {type: number}
       beta: {type: number}
       A: {$ref: "#/$defs/positive"}
-      n: {type: number, minimum: 1, maximum: 10}
+      n: {type: number, minimum: 0.5, maximum: 10}
       i_sat: {$ref: "#/$defs/positive"}
   damper_overrides:
     type: object
     additionalProperties: false
     properties: {alpha_a: {type: number}, alpha_b: {type: number}, c0_a: {type: number}, c0_b: {type: number},
                  c1_a: {type: number}, c1_b: {type: number}, k0: {type: number}, k1: {type: number}, f0: {type: number},
-                 gamma: {type: number}, beta: {type: number}, A: {type: number}, n: {type: number, minimum: 1, maximum: 10},
+                 gamma: {type: number}, beta: {type: number}, A: {type: number}, n: {type: number, minimum: 0.5, maximum: 10},
                  i_sat: {type: number, exclusiveMinimum: 0}}
   currents:
     type: array

@@ -33,6 +33,7 @@ from .rig import Testbed
 log = logging.getLogger(__name__)
 
 LINEAR_PARAMETERS = {"f0": 100.0}  # fitted linearly, with this scale [N]
+N_RANGE = (0.5, 10.0)  # admissible Bouc-Wen exponent n [-]
 DIFF_STEP = 1e-4  # relative finite-difference step of the Jacobian (in fitted coordinates)
 
 
@@ -206,9 +207,9 @@ def fit_from(
     linear = np.array([n in LINEAR_PARAMETERS for n in names])
     lower = np.where(linear, -50.0, theta0 - span)
     upper = np.where(linear, 50.0, theta0 + span)
-    if "n" in names:  # the Bouc-Wen exponent stays within the schema's [1, 10]
+    if "n" in names:  # the Bouc-Wen exponent stays within the schema's range
         k = names.index("n")
-        lower[k], upper[k] = max(lower[k], 0.0), min(upper[k], math.log(10.0))
+        lower[k], upper[k] = max(lower[k], math.log(N_RANGE[0])), min(upper[k], math.log(N_RANGE[1]))
         theta0[k] = min(max(theta0[k], lower[k] + 1e-9), upper[k] - 1e-9)
 
     sweep = ParameterSweep(base, excitations)

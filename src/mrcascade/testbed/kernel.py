@@ -90,15 +90,13 @@ def _rates(p, alpha, c0, c1, x, v, y, z, q, qd):
     az = abs(z)
     n = p[I_N]
     if n == 2.0:  # fast paths for the common integer exponents
-        zn1 = az
         zn = az * az
     elif n == 1.0:
-        zn1 = 1.0
         zn = az
     else:
-        zn1 = az ** (n - 1.0)
         zn = az**n
-    zdot = -p[I_GAMMA] * abs(r) * z * zn1 - p[I_BETA] * r * zn + p[I_A] * r
+    # z |z|^(n-1) written as sign(z) |z|^n: defined at z = 0 for every n > 0
+    zdot = -p[I_GAMMA] * abs(r) * math.copysign(zn, z) - p[I_BETA] * r * zn + p[I_A] * r
     F = c1 * ydot + p[I_K1] * x + p[I_F0]
     wn = p[I_WN]
     qdd = wn * wn * (p[I_KDC] * F - q) - 2.0 * p[I_ZETA] * wn * qd
