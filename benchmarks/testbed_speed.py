@@ -158,12 +158,11 @@ def main() -> None:
     # (c) one representative test: scipy LSODA against the compiled kernel.
     f_rep, i_rep = 1.66, 1.0
     test_id = sine_test_id(f_rep, i_rep)
-    rep = [e for e in exc if e.test_id == test_id]
-    if rep:
-        rep = rep[0]
-    else:  # a config without that test: build it at the fastest configured peak speed
-        v = max(cfg["protocol"]["sine"]["peak_speeds_m_s"])
-        rep = sine_stroke(test_id, f_rep, v / (2 * math.pi * f_rep), i_rep, 3, rate)
+    # Built without the protocol's ramp-in, so that the reference can use the analytic sine.
+    sine = cfg["protocol"]["sine"]
+    speeds = dict(zip(sine["frequencies_Hz"], sine["peak_speeds_m_s"], strict=True))
+    v = speeds.get(f_rep, max(sine["peak_speeds_m_s"]))
+    rep = sine_stroke(test_id, f_rep, v / (2 * math.pi * f_rep), i_rep, sine["cycles"], rate)
     rep_s = simulated_duration([rep])
     wall_scipy, (q_scipy, nfev) = best_of(1, lambda: scipy_response(tb, rep))
     wall_respond, resp = best_of(3, lambda: tb.respond([rep], T_amb))
