@@ -1,0 +1,1 @@
+"""Hammerstein model identification: static BP network, linear dynamic block, inverse network."""
