@@ -28,12 +28,12 @@ from pathlib import Path
 
 import numba
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from mrcascade.config import load_config
 from mrcascade.protocol import generate_protocol, protocol_excitations, sine_test_id
 from mrcascade.signals import Excitation, sine_stroke
 from mrcascade.testbed import kernel
+from mrcascade.testbed.reference import STATE_SCALES, reference_response
 from mrcascade.testbed.rig import Testbed
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -54,49 +54,19 @@ def simulated_duration(excitations) -> float:
 
 
 def scipy_response(tb: Testbed, exc: Excitation, rtol: float = 1e-6) -> tuple[np.ndarray, int]:
-    """Force after the lag [N] at the samples of a constant-current sinusoidal test, by LSODA,
-    and the number of right-hand-side evaluations.
+    """Force after the lag [N] at the samples of a constant-current sinusoidal test, by LSODA
+    (the package's reference solution), and the number of right-hand-side evaluations.
 
     The piston motion is the analytic ``x = A sin(2 pi f t)`` of the test (its ``meta``).
     """
-    d, th, fd = tb.damper, tb.thermal, tb.force_dynamics
-    tau = tb.driver.time_constant_s
-    wn, zeta, kdc = fd.natural_frequency_rad_s, fd.damping_ratio, fd.dc_gain
     amp = exc.meta["amplitude_m"]
     w = 2 * math.pi * exc.meta["frequency_Hz"]
-    i_cmd = float(exc.current_cmd_A[0])
-
-    def damper(t, s):
-        y, z, _, _, i, T = s
-        x, v = amp * math.sin(w * t), amp * w * math.cos(w * t)
-        dT = T - th.reference_C
-        fy = max(th.yield_floor, 1.0 - th.yield_temp_coeff_1_K * dT)
-        fv = math.exp(-th.viscous_temp_coeff_1_K * dT)
-        g = d.i_sat * math.tanh(i / d.i_sat)
-        alpha, c0, c1 = (d.alpha_a + d.alpha_b * g) * fy, (d.c0_a + d.c0_b * g) * fv, (d.c1_a + d.c1_b * g) * fv
-        ydot = (alpha * z + c0 * v + d.k0 * (x - y)) / (c0 + c1)
-        return ydot, c1 * ydot + d.k1 * x + d.f0, v
-
-    def rhs(t, s):
-        _, z, q, qd, i, T = s
-        ydot, F, v = damper(t, s)
-        r = v - ydot
-        az = abs(z)
-        zdot = -d.gamma * abs(r) * z * az ** (d.n - 1) - d.beta * r * az**d.n + d.A * r
-        qdd = wn**2 * (kdc * F - q) - 2 * zeta * wn * qd
-        r_coil = th.coil_resistance_ohm * (1 + th.coil_temp_coeff_1_K * (T - th.reference_C))
-        Tdot = (i * i * r_coil + F * v - (T - th.ambient_C) / th.thermal_resistance_K_W) / th.heat_capacity_J_K
-        return [ydot, zdot, qd, qdd, (i_cmd - i) / tau, Tdot]
-
-    t = exc.time_s
-    s0 = np.array([0.0, 0.0, 0.0, 0.0, i_cmd, th.ambient_C])
-    s0[2] = kdc * damper(t[0], s0)[1]
-    # Absolute tolerances: rtol times the scale of each state (m, m, N, N/s, A, degC).
-    atol = rtol * np.array([0.05, 3e-3, 5e3, 1e6, 1.0, 100.0])
-    sol = solve_ivp(rhs, (t[0], t[-1]), s0, method="LSODA", t_eval=t, rtol=rtol, atol=atol)
-    if not sol.success:
-        raise RuntimeError(sol.message)
-    return sol.y[2], sol.nfev
+    n = len(exc.time_s)
+    states, _, nfev = reference_response(
+        tb, exc, lambda t: amp * math.sin(w * t), lambda t: amp * w * math.cos(w * t),
+        [(0, n - 1, float(exc.current_cmd_A[0]))], rtol=rtol, atol=rtol * STATE_SCALES,
+    )  # fmt: skip
+    return states[:, 2], nfev
 
 
 def kernel_substeps(tb: Testbed, exc: Excitation) -> int:
