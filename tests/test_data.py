@@ -12,6 +12,7 @@ from mrcascade.data import (
     SCHEMA,
     DamperData,
     DataError,
+    atomic_write,
     conform,
     parse_measured_name,
     read_measured_dir,
@@ -150,3 +151,16 @@ def test_parquet_round_trip_and_damaged_file(tmp_path):
     damaged.write_bytes(damaged.read_bytes()[:100])
     with pytest.raises(DataError, match="not a readable Parquet file"):
         read_parquet(damaged)
+
+
+def test_a_failed_write_leaves_the_previous_file_and_no_temporary(tmp_path):
+    target = tmp_path / "out.csv"
+    target.write_text("previous complete output\n")
+    with pytest.raises(RuntimeError, match="interrupted"), atomic_write(target) as tmp:
+        tmp.write_text("half of a new fi")
+        raise RuntimeError("interrupted")
+    assert target.read_text() == "previous complete output\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.csv"]
+    with atomic_write(target) as tmp:
+        tmp.write_text("new\n")
+    assert target.read_text() == "new\n"

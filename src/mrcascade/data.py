@@ -12,6 +12,7 @@ as whitespace-separated text files, four columns, no header (``read_measured_fil
 
 from __future__ import annotations
 
+import contextlib
 import os
 import re
 from collections.abc import Iterator
@@ -144,13 +145,27 @@ def atomic_path(path: str | os.PathLike) -> Path:
     return path.with_name(f".{path.name}.tmp-{os.getpid()}")
 
 
-def write_parquet(data: DamperData, path: str | os.PathLike) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file, then rename)."""
+@contextlib.contextmanager
+def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
+    """Yield a temporary path; on success rename it to ``path``, on failure remove it.
+
+    An interrupted or failed write never leaves a truncated file at ``path``
+    (which could pass for a complete output).
+    """
     path = Path(path)
     tmp = atomic_path(path)
-    data.frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
-    return path
+    try:
+        yield tmp
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+
+
+def write_parquet(data: DamperData, path: str | os.PathLike) -> Path:
+    """Write ``data`` to ``path`` atomically (temporary file, then rename)."""
+    with atomic_write(path) as tmp:
+        data.frame.to_parquet(tmp, index=False)
+    return Path(path)
 
 
 def read_parquet(path: str | os.PathLike) -> DamperData:

@@ -18,16 +18,17 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from .data import DamperData, atomic_path
+from .data import DamperData, atomic_write
 
 
 def save(fig, paths: Sequence[str | os.PathLike]) -> None:
     """Save ``fig`` to each path (format from the suffix), atomically, and close it."""
     for p in paths:
         p = Path(p)
-        tmp = atomic_path(p)
-        fig.savefig(tmp, format=p.suffix.lstrip("."), metadata={"CreationDate": None} if p.suffix == ".pdf" else None)
-        os.replace(tmp, p)
+        with atomic_write(p) as tmp:
+            fig.savefig(
+                tmp, format=p.suffix.lstrip("."), metadata={"CreationDate": None} if p.suffix == ".pdf" else None
+            )
     plt.close(fig)
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 
 from . import figures, tables
-from .data import atomic_path, read_measured_files, read_parquet, write_parquet
+from .data import atomic_write, read_measured_files, read_parquet, write_parquet
 from .protocol import generate_protocol, heat_testbed
 from .recording import write_recording
 from .testbed.calibration import CalibrationSettings, calibrate
@@ -26,9 +26,8 @@ log = logging.getLogger(__name__)
 
 
 def _write_json(obj: dict, path: str | os.PathLike) -> None:
-    tmp = atomic_path(path)
-    Path(tmp).write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
-    os.replace(tmp, path)
+    with atomic_write(path) as tmp:
+        tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
 
 
 def calibrate_testbed(
@@ -68,16 +67,15 @@ def calibrate_testbed(
         f"(before calibration: median {table['nrmse_initial'].median():.2%})."
     )
     tables.write_table(table, table_out, md_out, "Testbed calibration on measured data", notes)
-    tmp = atomic_path(fit_out)
-    result.fit.to_parquet(tmp, index=False)
-    os.replace(tmp, fit_out)
+    with atomic_write(fit_out) as tmp:
+        result.fit.to_parquet(tmp, index=False)
 
 
 def heat(testbed_path: str, heating_cfg: dict, seed: int, data_out: str, state_out: str) -> None:
     """Run the heating programme; write its data and the hot state (temperature reached)."""
     testbed = Testbed.load(testbed_path)
     result = heat_testbed(testbed, heating_cfg, seed)
-    state = tables.heating_state(result, heating_cfg)
+    state = result.state(heating_cfg)
     log.info("heating: %s", state)
     write_parquet(result.data, data_out)
     _write_json(state, state_out)

@@ -84,6 +84,16 @@ class HeatingResult:
     mean_mechanical_power_W: float
     mean_joule_power_W: float
 
+    def state(self, heating_cfg: dict) -> dict:
+        """JSON-ready summary; its ``final_temperature_C`` [degC] starts the hot protocol."""
+        return {
+            "initial_temperature_C": self.initial_temperature_C,
+            "final_temperature_C": self.final_temperature_C,
+            "mean_mechanical_power_W": self.mean_mechanical_power_W,
+            "mean_joule_power_W": self.mean_joule_power_W,
+            **{k: heating_cfg[k] for k in ("current_A", "duration_s", "frequency_Hz", "peak_speed_m_s")},
+        }
+
 
 def heating_excitation(heating_cfg: dict, rate_Hz: float) -> Excitation:
     f = heating_cfg["frequency_Hz"]

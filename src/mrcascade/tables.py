@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .data import DamperData, atomic_path
+from .data import DamperData, atomic_write
 from .metrics import nrmse
-from .protocol import HeatingResult, sine_amplitude_m
+from .protocol import sine_amplitude_m
 from .signals import sine_stroke
 from .testbed.calibration import excitations_from_measured
 from .testbed.rig import Testbed
@@ -67,13 +67,11 @@ def write_table(
     title: str | None = None, notes: str | None = None,
 ) -> None:  # fmt: skip
     """Write ``df`` as CSV (fixed float format) and optionally Markdown, each atomically."""
-    tmp = atomic_path(csv_path)
-    df.to_csv(tmp, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
-    os.replace(tmp, csv_path)
+    with atomic_write(csv_path) as tmp:
+        df.to_csv(tmp, index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
     if md_path is not None:
-        tmp = atomic_path(md_path)
-        Path(tmp).write_text(to_markdown(df, title, notes))
-        os.replace(tmp, md_path)
+        with atomic_write(md_path) as tmp:
+            tmp.write_text(to_markdown(df, title, notes))
 
 
 # --------------------------------------------------------------------------- Table 1
@@ -195,14 +193,3 @@ def testbed_characteristics(
          reference(ref, "lit_force_drop_125C"), "Kariganaur, Kumar, Arun 2022: about 66 %"),
     ]  # fmt: skip
     return pd.DataFrame(rows, columns=["quantity", "condition", "unit", "ours", "reference", "reference_source"])
-
-
-def heating_state(result: HeatingResult, heating_cfg: dict) -> dict:
-    """JSON-ready summary of the heating run (its final temperature starts the hot protocol)."""
-    return {
-        "initial_temperature_C": result.initial_temperature_C,
-        "final_temperature_C": result.final_temperature_C,
-        "mean_mechanical_power_W": result.mean_mechanical_power_W,
-        "mean_joule_power_W": result.mean_joule_power_W,
-        **{k: heating_cfg[k] for k in ("current_A", "duration_s", "frequency_Hz", "peak_speed_m_s")},
-    }

@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from ..data import DamperData, atomic_path, conform
+from ..data import DamperData, atomic_write, conform
 from ..signals import Excitation
 from . import kernel
 from .params import (
@@ -94,9 +94,8 @@ class Testbed:
         """Write the testbed as JSON (atomically); ``extra`` entries are stored beside it."""
         path = Path(path)
         payload = {"testbed": self.to_dict(), "units": {"damper": DamperParams.UNITS}, **(extra or {})}
-        tmp = atomic_path(path)
-        tmp.write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n")
-        os.replace(tmp, path)
+        with atomic_write(path) as tmp:
+            tmp.write_text(json.dumps(payload, indent=2, sort_keys=True) + "\n")
         return path
 
     @classmethod
