@@ -29,7 +29,6 @@ import io
 import json
 import math
 import os
-import tempfile
 import time
 import zipfile
 from collections.abc import Iterator, Mapping, Sequence
@@ -41,15 +40,19 @@ from typing import Any
 import numpy as np
 import torch
 
+from ..data import atomic_write
+
 __all__ = [
     "BPNetwork",
     "FoldedWeights",
+    "LMRun",
     "LMSettings",
     "MinMaxScaler",
     "StopReason",
     "TrainingHistory",
     "TrainingResult",
     "initial_parameters",
+    "levenberg_marquardt",
     "network_output",
     "normalised_mse",
     "output_jacobian",
@@ -442,16 +445,8 @@ def _npz_bytes(arrays: Mapping[str, np.ndarray]) -> bytes:
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.tmp-")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with atomic_write(path) as tmp:
+        tmp.write_bytes(data)
 
 
 # --------------------------------------------------------------------------- torch side
@@ -746,74 +741,122 @@ def train_lm(
     start = time.perf_counter()
     prob = _problem(X, y, X_val, y_val, n_hidden, seed, input_names, output_name)
     m, q = prob.template.n_inputs, prob.template.n_hidden
-    n, p = prob.Xn.shape[0], prob.template.n_parameters
-    eye = torch.eye(p, dtype=torch.float64)
 
     with _torch_determinism(num_threads):
-        theta = torch.tensor(prob.template.parameter_vector(), dtype=torch.float64)
-
-        def loss(t: torch.Tensor) -> float:
-            e = network_output(t, prob.Xn, n_inputs=m, n_hidden=q) - prob.yn
-            return float(torch.mean(e * e))
-
-        mu = settings.mu0
-        perf = loss(theta)
-        best_val, best_theta, best_epoch, fails = math.inf, theta.clone(), 0, 0
-        train_h, val_h, mu_h = [], [], []
-
-        def record(epoch: int) -> None:
-            nonlocal best_val, best_theta, best_epoch, fails
-            v = prob.val_mse(theta.numpy())
-            train_h.append(perf)
-            val_h.append(v)
-            mu_h.append(mu)
-            if v < best_val:
-                best_val, best_theta, best_epoch, fails = v, theta.clone(), epoch, 0
-            elif prob.X_val is not None:
-                fails += 1
-
-        epoch = 0
-        record(epoch)
-        while True:
-            if perf <= settings.goal:
-                reason = StopReason.GOAL
-                break
-            if fails >= settings.max_fail:
-                reason = StopReason.VALIDATION
-                break
-            if epoch >= settings.max_epochs:
-                reason = StopReason.MAX_EPOCHS
-                break
-            J = output_jacobian(theta, prob.Xn, n_inputs=m, n_hidden=q)
-            e = network_output(theta, prob.Xn, n_inputs=m, n_hidden=q) - prob.yn
-            JtJ, Jte = J.T @ J, J.T @ e
-            if float(torch.linalg.vector_norm(Jte)) * 2.0 / n < settings.min_grad:
-                reason = StopReason.MIN_GRAD
-                break
-            accepted = False
-            while mu <= settings.mu_max:
-                chol, info = torch.linalg.cholesky_ex(JtJ + mu * eye)
-                if int(info) == 0:
-                    trial = theta - torch.cholesky_solve(Jte[:, None], chol)[:, 0]
-                    trial_perf = loss(trial)
-                    if trial_perf < perf:  # NaN compares False: rejected
-                        theta, perf, accepted = trial, trial_perf, True
-                        mu = max(mu * settings.mu_dec, _MU_FLOOR)
-                        break
-                mu *= settings.mu_inc
-            if not accepted:
-                reason = StopReason.MU_MAX
-                break
-            epoch += 1
-            record(epoch)
-
-    use_best = prob.X_val is not None
-    final_theta = (best_theta if use_best else theta).numpy().copy()
+        run = levenberg_marquardt(
+            lambda t: network_output(t, prob.Xn, n_inputs=m, n_hidden=q) - prob.yn,
+            lambda t: output_jacobian(t, prob.Xn, n_inputs=m, n_hidden=q),
+            torch.tensor(prob.template.parameter_vector(), dtype=torch.float64),
+            settings,
+            prob.val_mse if prob.X_val is not None else None,
+        )
     return _result(
-        prob, final_theta, epoch, best_epoch if use_best else epoch, reason, start,
-        TrainingHistory(np.array(train_h), np.array(val_h), np.array(mu_h)),
+        prob, run.theta, run.epochs, run.best_epoch, run.stop_reason, start, run.history,
         method="lm", seed=seed, settings=dataclasses.asdict(settings),
     )  # fmt: skip
+
+
+@dataclass(frozen=True, eq=False)
+class LMRun:
+    """Outcome of :func:`levenberg_marquardt`: parameters (best-validation ones when a validation
+    loss was given), epochs run, history index of the returned parameters, stop reason, history."""
+
+    theta: np.ndarray
+    epochs: int
+    best_epoch: int
+    stop_reason: StopReason
+    history: TrainingHistory
+
+
+def levenberg_marquardt(residual, jacobian, theta0: torch.Tensor, settings: LMSettings, val_loss=None) -> LMRun:
+    """Levenberg-Marquardt on the mean squared residual, trainlm-style.
+
+    Parameters
+    ----------
+    residual : callable
+        ``theta -> e`` (torch, shape (n,)), in normalised output units.
+    jacobian : callable
+        ``theta -> de/dtheta`` (torch, shape (n, p)).
+    theta0 : torch.Tensor
+        Initial parameters (float64).
+    settings : LMSettings
+        Damping schedule and stopping rules.
+    val_loss : callable, optional
+        ``theta (numpy) -> validation loss``; enables early stopping on ``max_fail`` and
+        the return of the best-validation parameters.
+
+    Notes
+    -----
+    Each epoch solves ``(J^T J + mu I) delta = J^T e`` (Cholesky) and tries
+    ``theta - delta``.  A step that lowers the loss is accepted and ``mu *=
+    mu_dec`` (floored at 1e-20); otherwise ``mu *= mu_inc`` and the step is
+    retried, until ``mu > mu_max``.  Training stops on ``max_epochs``,
+    ``goal``, ``min_grad`` (norm of ``2 J^T e / n``), ``mu_max`` or
+    ``max_fail`` consecutive epochs without a new best validation loss.
+    """
+    theta = theta0.clone()
+    p = theta.shape[0]
+    eye = torch.eye(p, dtype=torch.float64)
+
+    def loss(t: torch.Tensor) -> float:
+        e = residual(t)
+        return float(torch.mean(e * e))
+
+    mu = settings.mu0
+    perf = loss(theta)
+    best_val, best_theta, best_epoch, fails = math.inf, theta.clone(), 0, 0
+    train_h, val_h, mu_h = [], [], []
+
+    def record(epoch: int) -> None:
+        nonlocal best_val, best_theta, best_epoch, fails
+        v = val_loss(theta.numpy()) if val_loss is not None else math.nan
+        train_h.append(perf)
+        val_h.append(v)
+        mu_h.append(mu)
+        if v < best_val:
+            best_val, best_theta, best_epoch, fails = v, theta.clone(), epoch, 0
+        elif val_loss is not None:
+            fails += 1
+
+    epoch = 0
+    record(epoch)
+    while True:
+        if perf <= settings.goal:
+            reason = StopReason.GOAL
+            break
+        if fails >= settings.max_fail:
+            reason = StopReason.VALIDATION
+            break
+        if epoch >= settings.max_epochs:
+            reason = StopReason.MAX_EPOCHS
+            break
+        J = jacobian(theta)
+        e = residual(theta)
+        JtJ, Jte = J.T @ J, J.T @ e
+        if float(torch.linalg.vector_norm(Jte)) * 2.0 / e.shape[0] < settings.min_grad:
+            reason = StopReason.MIN_GRAD
+            break
+        accepted = False
+        while mu <= settings.mu_max:
+            chol, info = torch.linalg.cholesky_ex(JtJ + mu * eye)
+            if int(info) == 0:
+                trial = theta - torch.cholesky_solve(Jte[:, None], chol)[:, 0]
+                trial_perf = loss(trial)
+                if trial_perf < perf:  # NaN compares False: rejected
+                    theta, perf, accepted = trial, trial_perf, True
+                    mu = max(mu * settings.mu_dec, _MU_FLOOR)
+                    break
+            mu *= settings.mu_inc
+        if not accepted:
+            reason = StopReason.MU_MAX
+            break
+        epoch += 1
+        record(epoch)
+
+    use_best = val_loss is not None
+    final = (best_theta if use_best else theta).numpy().copy()
+    history = TrainingHistory(np.array(train_h), np.array(val_h), np.array(mu_h))
+    return LMRun(final, epoch, best_epoch if use_best else epoch, reason, history)
 
 
 def train_adam(

@@ -1,0 +1,149 @@
+"""Free-run (parallel, output-error) training of the forward network with force feedback.
+
+A network trained one step ahead (series-parallel: the measured previous
+force as input) predicts the next sample almost perfectly, since the force
+barely changes in a millisecond, and can still drift without bound when it is
+fed its own output.  The model is used in free run, so it is trained in free
+run here: Levenberg-Marquardt on the residual of the simulated trajectories,
+with the exact Jacobian from the forward sensitivity recursion
+
+    S_k = d y_k / d theta = D_k + g_k S_{k-1},
+    g_k = rho sum_j w2_j (1 - h_j^2) W1[j, prev],
+
+where ``D_k`` is the Jacobian with the previous output held fixed and
+``rho`` converts the normalised output into the normalised previous-force
+input.  All tests are simulated together (padded to the longest one).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+import torch
+
+from .bpnet import BPNetwork, LMSettings, TrainingResult, _torch_determinism, levenberg_marquardt
+from .features import EXOGENOUS
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectories:
+    """Tests of a data set side by side, padded to the longest.
+
+    Attributes
+    ----------
+    U : numpy.ndarray, shape (T, B, 3)
+        Exogenous inputs (current [A], displacement [m], velocity [m/s]).
+    y : numpy.ndarray, shape (T, B)
+        Measured force [N].
+    mask : numpy.ndarray of bool, shape (T, B)
+        True on real samples, False on padding.
+    y0 : numpy.ndarray, shape (B,)
+        Force at each test's first sample [N], the first "previous force".
+    """
+
+    U: np.ndarray
+    y: np.ndarray
+    mask: np.ndarray
+    y0: np.ndarray
+
+    @classmethod
+    def from_frame(cls, frame: pd.DataFrame) -> Trajectories:
+        groups = list(frame.groupby("test_id", sort=False).indices.values())
+        T, B = max(len(g) for g in groups), len(groups)
+        U = np.zeros((T, B, len(EXOGENOUS)))
+        y = np.zeros((T, B))
+        mask = np.zeros((T, B), dtype=bool)
+        Ux = frame[list(EXOGENOUS)].to_numpy(dtype=float)
+        F = frame["force_N"].to_numpy(dtype=float)
+        for b, idx in enumerate(groups):
+            n = len(idx)
+            U[:n, b], y[:n, b], mask[:n, b] = Ux[idx], F[idx], True
+            U[n:, b] = Ux[idx[-1]]  # padding repeats the last sample (masked out)
+        return cls(U, y, mask, F[[g[0] for g in groups]])
+
+    def flat(self, values: np.ndarray) -> np.ndarray:
+        """Real samples of a (T, B, ...) array, test after test (the frame's order)."""
+        return np.concatenate([values[self.mask[:, b], b] for b in range(self.mask.shape[1])])
+
+
+def simulate(net: BPNetwork, traj: Trajectories, theta: np.ndarray | None = None, jacobian: bool = False):
+    """Free-run normalised output ``(T, B)`` of ``net`` (or of its parameters ``theta``), and with
+    ``jacobian`` its sensitivities ``(T, B, p)`` to the flat parameters."""
+    net = net if theta is None else net.with_parameters(theta)
+    W1, b1, w2, b2 = net.W1, net.b1, net.w2, net.b2
+    q, m = W1.shape
+    lo_in, hi_in = net.input_scaler.lower, net.input_scaler.upper
+    lo_out, hi_out = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
+    rho = (hi_out - lo_out) / (hi_in[-1] - lo_in[-1])
+    kappa = (lo_out - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
+    Un = (traj.U - lo_in[:-1]) / (hi_in[:-1] - lo_in[:-1])
+    T, B, _ = Un.shape
+    y_n = np.empty((T, B))
+    prev = (traj.y0 - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
+    p = net.n_parameters
+    S = np.zeros((B, p)) if jacobian else None
+    J = np.empty((T, B, p)) if jacobian else None
+    x = np.empty((B, m))
+    for k in range(T):
+        x[:, :-1] = Un[k]
+        x[:, -1] = prev
+        h = np.tanh(x @ W1.T + b1)
+        out = h @ w2 + b2
+        y_n[k] = out
+        if jacobian:
+            dh = w2 * (1.0 - h * h)  # (B, q): d out / d pre-activation
+            D = np.concatenate([(dh[:, :, None] * x[:, None, :]).reshape(B, q * m), dh, h, np.ones((B, 1))], axis=1)
+            g = rho * (dh @ W1[:, -1])
+            S = D + g[:, None] * S
+            J[k] = S
+        prev = rho * out + kappa
+    return (y_n, J) if jacobian else y_n
+
+
+def free_run_mse(net: BPNetwork, traj: Trajectories) -> float:
+    """Free-run MSE in the network's normalised output units (dimensionless)."""
+    y_n = simulate(net, traj)
+    target = net.output_scaler.transform(traj.y.reshape(-1)).reshape(traj.y.shape)
+    e = (y_n - target)[traj.mask]
+    return float(np.mean(e * e))
+
+
+def train_free_run(
+    start: BPNetwork, train: Trajectories, settings: LMSettings, val: Trajectories | None = None
+) -> TrainingResult:
+    """Levenberg-Marquardt on the free-run residual, from ``start`` (e.g. a one-step-trained network).
+
+    The scalers of ``start`` are kept.  With ``val`` the best-validation network
+    is returned (free-run validation MSE).  ``train_mse``/``val_mse`` of the
+    result are free-run normalised MSEs.
+    """
+    t0 = time.perf_counter()
+    target = start.output_scaler.transform(train.y.reshape(-1)).reshape(train.y.shape)
+    mask = train.mask
+
+    def residual(theta: torch.Tensor) -> torch.Tensor:
+        y_n = simulate(start, train, theta.numpy())
+        return torch.from_numpy((y_n - target)[mask])
+
+    def jacobian(theta: torch.Tensor) -> torch.Tensor:
+        _, J = simulate(start, train, theta.numpy(), jacobian=True)
+        return torch.from_numpy(J[mask])
+
+    val_loss = None if val is None else (lambda th: free_run_mse(start.with_parameters(th), val))
+    with _torch_determinism(1):
+        run = levenberg_marquardt(
+            residual, jacobian, torch.tensor(start.parameter_vector(), dtype=torch.float64), settings, val_loss
+        )
+    net = start.with_parameters(run.theta)
+    return TrainingResult(
+        network=net, history=run.history, epochs=run.epochs, best_epoch=run.best_epoch, stop_reason=run.stop_reason,
+        wall_time_s=time.perf_counter() - t0, train_mse=free_run_mse(net, train),
+        val_mse=None if val is None else free_run_mse(net, val), method="lm-free-run", seed=-1,
+        settings={"max_epochs": settings.max_epochs, "max_fail": settings.max_fail},
+    )  # fmt: skip
+
+
+__all__ = ["Trajectories", "free_run_mse", "simulate", "train_free_run"]
