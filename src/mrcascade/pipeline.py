@@ -45,7 +45,6 @@ def calibrate_testbed(
         "files": len(table),
         "nrmse_median": float(table["nrmse"].median()),
         "nrmse_max": float(table["nrmse"].max()),
-        "wall_time_s": result.wall_time_s,
         "fitted_parameters": list(settings.parameters),
         "initial_damper": as_dict(result.initial),
         "starts": [
@@ -59,7 +58,7 @@ def calibrate_testbed(
             for f in result.starts
         ],
     }
-    log.info("calibration summary: %s", summary)
+    log.info("calibration summary (%.1f s): %s", result.wall_time_s, summary)
     result.testbed.save(testbed_out, {"calibration": summary})
     notes = (
         f"Free-run force NRMSE = RMS(force error)/RMS(measured force) per file; median "
