@@ -144,6 +144,8 @@ def test_a_second_clean_run_gives_identical_tables(run, tmp_path):
     snakemake(again)
     for table in sorted((run / "results/tables").glob("*.csv")):
         assert (again / "results/tables" / table.name).read_bytes() == table.read_bytes(), table.name
+    for name in ("testbed/calibrated_testbed.json", "testbed/hot_state.json"):
+        assert (again / "results" / name).read_bytes() == (run / "results" / name).read_bytes(), name
     pd.testing.assert_frame_equal(
         read_parquet(again / "results/data/hot.parquet").frame, read_parquet(run / "results/data/hot.parquet").frame
     )
