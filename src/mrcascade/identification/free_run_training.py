@@ -17,12 +17,14 @@ input.  All tests are simulated together (padded to the longest one).
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
 import torch
+from numba import njit
 
 from .bpnet import BPNetwork, LMSettings, TrainingResult, _torch_determinism, levenberg_marquardt
 from .features import EXOGENOUS
@@ -69,37 +71,69 @@ class Trajectories:
         return np.concatenate([values[self.mask[:, b], b] for b in range(self.mask.shape[1])])
 
 
+@njit(cache=True)
+def _simulate(Un, prev0, mask, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
+    T, B, m_ex = Un.shape
+    q, m = W1.shape
+    p = q * m + 2 * q + 1
+    S = np.zeros(p)
+    h = np.empty(q)
+    dh = np.empty(q)
+    x = np.empty(m)
+    for b in range(B):
+        prev = prev0[b]
+        S[:] = 0.0
+        for k in range(T):
+            if not mask[k, b]:
+                y_n[k, b] = 0.0
+                if want_jac:
+                    J[k, b, :] = 0.0
+                continue
+            for c in range(m_ex):
+                x[c] = Un[k, b, c]
+            x[m - 1] = prev
+            out = b2
+            g = 0.0
+            for j in range(q):
+                a = b1[j]
+                for c in range(m):
+                    a += W1[j, c] * x[c]
+                h[j] = math.tanh(a)
+                out += w2[j] * h[j]
+                dh[j] = w2[j] * (1.0 - h[j] * h[j])
+                g += dh[j] * W1[j, m - 1]
+            y_n[k, b] = out
+            if want_jac:
+                g *= rho
+                # S_k = D_k + g S_{k-1}; parameter order: W1 (row-major), b1, w2, b2
+                for j in range(q):
+                    for c in range(m):
+                        i = j * m + c
+                        S[i] = dh[j] * x[c] + g * S[i]
+                    i = q * m + j
+                    S[i] = dh[j] + g * S[i]
+                    i = q * m + q + j
+                    S[i] = h[j] + g * S[i]
+                S[p - 1] = 1.0 + g * S[p - 1]
+                J[k, b, :] = S
+            prev = rho * out + kappa
+
+
 def simulate(net: BPNetwork, traj: Trajectories, theta: np.ndarray | None = None, jacobian: bool = False):
     """Free-run normalised output ``(T, B)`` of ``net`` (or of its parameters ``theta``), and with
-    ``jacobian`` its sensitivities ``(T, B, p)`` to the flat parameters."""
+    ``jacobian`` its sensitivities ``(T, B, p)`` to the flat parameters (zero on padding)."""
     net = net if theta is None else net.with_parameters(theta)
-    W1, b1, w2, b2 = net.W1, net.b1, net.w2, net.b2
-    q, m = W1.shape
     lo_in, hi_in = net.input_scaler.lower, net.input_scaler.upper
     lo_out, hi_out = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
     rho = (hi_out - lo_out) / (hi_in[-1] - lo_in[-1])
     kappa = (lo_out - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
-    Un = (traj.U - lo_in[:-1]) / (hi_in[:-1] - lo_in[:-1])
+    Un = np.ascontiguousarray((traj.U - lo_in[:-1]) / (hi_in[:-1] - lo_in[:-1]))
+    prev0 = (traj.y0 - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
     T, B, _ = Un.shape
     y_n = np.empty((T, B))
-    prev = (traj.y0 - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
-    p = net.n_parameters
-    S = np.zeros((B, p)) if jacobian else None
-    J = np.empty((T, B, p)) if jacobian else None
-    x = np.empty((B, m))
-    for k in range(T):
-        x[:, :-1] = Un[k]
-        x[:, -1] = prev
-        h = np.tanh(x @ W1.T + b1)
-        out = h @ w2 + b2
-        y_n[k] = out
-        if jacobian:
-            dh = w2 * (1.0 - h * h)  # (B, q): d out / d pre-activation
-            D = np.concatenate([(dh[:, :, None] * x[:, None, :]).reshape(B, q * m), dh, h, np.ones((B, 1))], axis=1)
-            g = rho * (dh @ W1[:, -1])
-            S = D + g[:, None] * S
-            J[k] = S
-        prev = rho * out + kappa
+    J = np.empty((T, B, net.n_parameters)) if jacobian else np.empty((1, 1, 1))
+    _simulate(Un, prev0, traj.mask, np.ascontiguousarray(net.W1), net.b1, net.w2, float(net.b2),
+              rho, kappa, jacobian, y_n, J)  # fmt: skip
     return (y_n, J) if jacobian else y_n
 
 
