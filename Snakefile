@@ -8,7 +8,7 @@
 #   data.smk            testbed calibration on measured data, the paper's data
 #                       protocol at room and high temperature, Table 1, Fig. 2,
 #                       recordings
-#   identification.smk  Hammerstein model and inverse network (next stage)
+#   identification.smk  Hammerstein model: forward static network so far
 #   simulation.smk      triple-step cascaded controller, Section 4 (next stages)
 #   experiments.smk     seat-suspension experiments, Section 5
 #   report.smk          replication report
@@ -26,6 +26,7 @@ report: "workflow/report/workflow.rst"
 
 include: "workflow/rules/common.smk"
 include: "workflow/rules/data.smk"
+include: "workflow/rules/identification.smk"
 
 
 rule all:

@@ -16,6 +16,10 @@ protocol:
     duration_s: 1.5
   heating:
     duration_s: 20.0
+identification:
+  forward:
+    free_run:
+      max_epochs: 3
 characteristics:
   cycles: 1
 figures:

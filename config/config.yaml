@@ -122,6 +122,22 @@ figures:
   fig02_currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
   fig02_frequency_Hz: 0.38
 
+identification:
+  # Hammerstein model, Sections 2.2-2.3 (stage 2; the forward static network so far).
+  data: room                 # data set the models are identified on (its sinusoidal tests)
+  decimate: 5                # model rate = DAQ rate / decimate: 200 Hz (ERRATA.md, E14)
+  train_fraction: 0.75       # share of each contiguous block used for training (paper: 75 %)
+  split_blocks: 4            # contiguous blocks per test for the train/test split
+  forward:
+    n_hidden: 12             # hidden tanh neurons q (paper: 12)
+    seed: 1                  # seed of the initial weights
+    one_step:                # series-parallel LM (measured previous force), trainlm defaults
+      max_epochs: 200
+      max_fail: 6            # validation checks without improvement before stopping
+    free_run:                # output-error LM continued from the one-step network (ERRATA.md, E15)
+      max_epochs: 80
+      max_fail: 1000000      # no early stop: the free-run loss is judged on the test blocks afterwards
+
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.
   views:

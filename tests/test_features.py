@@ -70,3 +70,12 @@ def test_free_run_matches_a_step_by_step_reference_loop():
     np.testing.assert_allclose(fast, reference, rtol=1e-12, atol=1e-9)
     # one step ahead (measured previous force) differs from free run after the first sample
     assert not np.allclose(net.predict(X), fast)
+
+
+def test_segments_never_join_two_blocks():
+    data = two_tests()
+    split = contiguous_split(data, 0.75, n_blocks=2)
+    seg = split.segments(data, "test")
+    assert sorted(set(seg["test_id"])) == ["t0/b0", "t0/b1", "t1/b0", "t1/b1"]
+    for _, rows in seg.groupby("test_id"):
+        assert np.allclose(np.diff(rows["time_s"]), 1e-3)  # each segment is contiguous in time

@@ -81,6 +81,10 @@ EXPECTED = [
     "paper_figs/fig02.pdf",
     "paper_figs/fig02.png",
     "logs/testbed/calibrate_testbed.log",
+    "results/models/forward.npz",
+    "results/models/forward.json",
+    "results/tables/forward_model.csv",
+    "results/tables/forward_model_by_test.csv",
 ]
 
 

@@ -142,3 +142,29 @@ def fig02(data_path: str, frequency_Hz: float, currents_A: list[float], paths: l
 
 def calibration_fit_figure(fit_path: str, table_path: str, paths: list[str]) -> None:
     figures.calibration_fit(pd.read_parquet(fit_path), pd.read_csv(table_path), paths)
+
+
+def train_forward_model(
+    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str
+) -> None:
+    """Train the forward static network (one-step, then free-run LM); write it and its error tables."""
+    # Imported here: torch takes seconds to import, and the other rules' jobs do not need it.
+    from .identification.forward import forward_errors, free_run_by_test, identify_forward
+
+    ident = identify_forward(read_parquet(data_path), cfg)
+    for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
+        log.info("%s LM: %d epochs, %.1f s, stop: %s, train %.3g, val %s",
+                 label, r.epochs, r.wall_time_s, r.stop_reason, r.train_mse, r.val_mse)  # fmt: skip
+    ident.free_run.save(model_out)
+    errors = forward_errors(ident)
+    test_free = errors[(errors["network"] == "free-run trained") & (errors["mode"] == "free-run")
+                       & (errors["part"] == "test")]  # fmt: skip
+    tables.write_table(
+        errors, errors_csv, errors_md, "Forward static network: one-step and free-run errors",
+        f"{len(ident.data.test_ids)} sinusoidal tests at {1000 / cfg['decimate']:g} Hz (DAQ 1 kHz / "
+        f"{cfg['decimate']}); contiguous {cfg['train_fraction']:.0%}/{1 - cfg['train_fraction']:.0%} split in "
+        f"{cfg['split_blocks']} blocks per test. Free run: each segment from its first measured force, then the "
+        f"network's own output. The model is judged by the free-run test error "
+        f"(NRMSE {float(test_free['nrmse'].iloc[0]):.2%}).",
+    )  # fmt: skip
+    tables.write_table(free_run_by_test(ident), by_test_csv)

@@ -28,6 +28,11 @@ def generation_inputs(wildcards):
     return inputs
 
 
+def identification_data(wildcards):
+    """The data set the Hammerstein model is identified on (config identification.data)."""
+    return f"results/data/{config['identification']['data']}.parquet"
+
+
 def all_targets():
     return [
         "results/tables/testbed_calibration.csv",
@@ -36,6 +41,7 @@ def all_targets():
         "results/tables/testbed_characteristics.csv",
         "paper_figs/fig02.pdf",
         "results/figures/calibration_fit.png",
+        "results/tables/forward_model.csv",
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
     ]

@@ -5,7 +5,7 @@ description: >
   an error rather than a silently ignored setting.  Units are in key names.
 type: object
 additionalProperties: false
-required: [seed, measured, testbed, calibration, protocol, characteristics, figures, recordings]
+required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -38,6 +38,18 @@ $defs:
                  c1_a: {type: number}, c1_b: {type: number}, k0: {type: number}, k1: {type: number}, f0: {type: number},
                  gamma: {type: number}, beta: {type: number}, A: {type: number}, n: {type: number, minimum: 0.5, maximum: 10},
                  i_sat: {type: number, exclusiveMinimum: 0}}
+  lm_settings:
+    type: object
+    additionalProperties: false
+    properties:
+      max_epochs: {type: integer, minimum: 0}
+      min_grad: {type: number, minimum: 0}
+      mu0: {type: number, exclusiveMinimum: 0}
+      mu_dec: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      mu_inc: {type: number, exclusiveMinimum: 1}
+      mu_max: {type: number, exclusiveMinimum: 0}
+      max_fail: {type: integer, minimum: 1}
+      goal: {type: number, minimum: 0}
   currents:
     type: array
     minItems: 1
@@ -184,6 +196,25 @@ properties:
     properties:
       fig02_currents_A: {$ref: "#/$defs/currents"}
       fig02_frequency_Hz: {$ref: "#/$defs/frequency"}
+
+  identification:
+    type: object
+    additionalProperties: false
+    required: [data, decimate, train_fraction, split_blocks, forward]
+    properties:
+      data: {enum: [room, hot]}
+      decimate: {type: integer, minimum: 1, maximum: 100}
+      train_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      split_blocks: {type: integer, minimum: 1, maximum: 100}
+      forward:
+        type: object
+        additionalProperties: false
+        required: [n_hidden, seed, one_step, free_run]
+        properties:
+          n_hidden: {type: integer, minimum: 1, maximum: 200}
+          seed: {type: integer, minimum: 0}
+          one_step: {$ref: "#/$defs/lm_settings"}
+          free_run: {$ref: "#/$defs/lm_settings"}
 
   recordings:
     type: object

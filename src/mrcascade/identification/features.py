@@ -44,15 +44,24 @@ def forward_features(frame: pd.DataFrame, feedback: bool = True) -> np.ndarray:
 
 @dataclass(frozen=True)
 class Split:
-    """Boolean masks of the training and test rows of a data set."""
+    """Boolean masks of the training and test rows of a data set, and each row's block index."""
 
     train: np.ndarray
     test: np.ndarray
+    block: np.ndarray
 
     def apply(self, data: DamperData) -> tuple[DamperData, DamperData]:
         f = data.frame
         return (DamperData(f[self.train].reset_index(drop=True), f"{data.source}[train]"),
                 DamperData(f[self.test].reset_index(drop=True), f"{data.source}[test]"))  # fmt: skip
+
+    def segments(self, data: DamperData, part: str) -> pd.DataFrame:
+        """Rows of ``part`` ("train" or "test") with ``test_id`` made unique per contiguous segment
+        (``"{test_id}/b{block}"``), so that a free run never crosses the gap between two blocks."""
+        mask = {"train": self.train, "test": self.test}[part]
+        f = data.frame[mask].copy()
+        f["test_id"] = f["test_id"].astype(str) + "/b" + self.block[mask].astype(str)
+        return f.reset_index(drop=True)
 
 
 def contiguous_split(data: DamperData, train_fraction: float, n_blocks: int) -> Split:
@@ -69,10 +78,12 @@ def contiguous_split(data: DamperData, train_fraction: float, n_blocks: int) -> 
         raise ValueError(f"n_blocks must be positive, got {n_blocks}")
     f = data.frame
     train = np.zeros(len(f), dtype=bool)
+    block_of = np.zeros(len(f), dtype=int)
     for _, idx in f.groupby("test_id", sort=False).indices.items():
-        for block in np.array_split(idx, n_blocks):
+        for k, block in enumerate(np.array_split(idx, n_blocks)):
             train[block[: round(train_fraction * len(block))]] = True
-    return Split(train, ~train)
+            block_of[block] = k
+    return Split(train, ~train, block_of)
 
 
 @njit(cache=True)

@@ -1,0 +1,60 @@
+"""Forward static network identification on testbed data: one-step LM, then free-run LM."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mrcascade.identification.bpnet import BPNetwork
+from mrcascade.identification.forward import forward_errors, free_run_by_test, identify_forward, model_data
+from mrcascade.protocol import sine_amplitude_m
+from mrcascade.signals import sine_stroke
+from mrcascade.testbed.rig import Testbed
+
+CFG = {
+    "decimate": 5, "train_fraction": 0.75, "split_blocks": 2,
+    "forward": {"n_hidden": 6, "seed": 1, "one_step": {"max_epochs": 100, "max_fail": 6},
+                "free_run": {"max_epochs": 15, "max_fail": 1000}},
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def ident(default_config):
+    tb = Testbed.from_config(default_config["testbed"])
+    exc = [sine_stroke(f"sine_f{f}_i{i}", f, sine_amplitude_m(f, v, None), i, 2, 1000.0, ramp_cycles=1.0)
+           for f, v in ((0.38, 0.131), (1.66, 0.524)) for i in (0.2, 0.6, 1.0)]  # fmt: skip
+    return identify_forward(tb.run(exc, "room", seed=3), CFG)
+
+
+def test_model_data_keeps_sine_tests_at_the_model_rate(ident):
+    dt = np.diff(ident.data.test(ident.data.test_ids[0])["time_s"].to_numpy())
+    np.testing.assert_allclose(dt, 5e-3, rtol=1e-9)
+    assert set(ident.data.frame["kind"]) == {"sine"}
+
+
+def test_free_run_training_improves_the_free_run_test_error(ident):
+    err = forward_errors(ident).set_index(["network", "mode", "part"])
+    one = err.loc[("one-step trained", "free-run", "test"), "nrmse"]
+    refined = err.loc[("free-run trained", "free-run", "test"), "nrmse"]
+    assert refined < one
+    # one step ahead the measured previous force makes the error small whatever the training
+    assert err.loc[("one-step trained", "one-step", "test"), "nrmse"] < 0.1
+    assert len(err) == 8 and (err["mse_kN2"] >= 0).all()
+
+
+def test_per_test_table_and_model_round_trip(ident, tmp_path):
+    table = free_run_by_test(ident)
+    assert list(table["test_id"]) == ident.data.test_ids
+    assert (table["nrmse"] > 0).all() and (table["max_error_kN"] > 0).all()
+    path = ident.free_run.save(tmp_path / "forward.npz")
+    back = BPNetwork.load(path)
+    X = np.random.default_rng(0).uniform(0, 1, size=(10, 4))
+    np.testing.assert_array_equal(back.predict(X), ident.network.predict(X))
+
+
+def test_model_data_needs_sine_tests(ident):
+    from mrcascade.data import DamperData
+
+    steps = ident.data.frame.assign(kind="current_steps")
+    with pytest.raises(ValueError, match="no sinusoidal tests"):
+        model_data(DamperData(steps), 5)
