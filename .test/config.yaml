@@ -24,3 +24,4 @@ characteristics:
   cycles: 1
 figures:
   fig02_currents_A: [0.0, 0.5, 1.0]
+  fig05_currents_A: [0.5, 1.0]

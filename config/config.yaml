@@ -121,6 +121,8 @@ characteristics:
 figures:
   fig02_currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
   fig02_frequency_Hz: 0.38
+  fig05_currents_A: [0.2, 0.6, 1.0]   # Fig. 5: forward network against data, free run
+  fig05_frequency_Hz: 0.38
 
 identification:
   # Hammerstein model, Sections 2.2-2.3 (stage 2; the forward static network so far).

@@ -52,6 +52,15 @@ def test_per_test_table_and_model_round_trip(ident, tmp_path):
     np.testing.assert_array_equal(back.predict(X), ident.network.predict(X))
 
 
+def test_predictions_hold_one_step_and_free_run_outputs(ident):
+    from mrcascade.identification.forward import predictions
+
+    pred = predictions(ident)
+    assert len(pred) == len(ident.data.frame)
+    np.testing.assert_array_equal(pred["force_N"], ident.data.frame["force_N"])
+    assert not np.allclose(pred["one_step_N"], pred["free_run_N"])
+
+
 def test_model_data_needs_sine_tests(ident):
     from mrcascade.data import DamperData
 

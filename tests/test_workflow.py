@@ -85,6 +85,9 @@ EXPECTED = [
     "results/models/forward.json",
     "results/tables/forward_model.csv",
     "results/tables/forward_model_by_test.csv",
+    "results/identification/forward_predictions.parquet",
+    "paper_figs/fig05.pdf",
+    "paper_figs/fig05.png",
 ]
 
 

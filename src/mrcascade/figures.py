@@ -89,3 +89,31 @@ def calibration_fit(fit: pd.DataFrame, table: pd.DataFrame, paths: Sequence[str]
     fig.supylabel("Force / kN")
     fig.suptitle("Calibrated testbed against measured data (free run, second half of each record)", fontsize="medium")
     save(fig, paths)
+
+
+def fig05(pred: pd.DataFrame, frequency_Hz: float, currents_A: Sequence[float], paths: Sequence[str]) -> None:
+    """Fig. 5: force-displacement and force-velocity of the forward network against the data.
+
+    Free-run output (each test from its first measured force, then the network's
+    own previous output), last stroke cycle of each test at ``frequency_Hz``.
+    """
+    sel = pred[np.isclose(pred["frequency_Hz"], frequency_Hz)]
+    fig, (ax_s, ax_v) = plt.subplots(1, 2, figsize=(9.0, 3.8), layout="constrained")
+    for k, i in enumerate(currents_A):
+        test = sel[np.isclose(sel["current_A"], i)]
+        if test.empty:
+            raise ValueError(f"no predictions at {frequency_Hz} Hz and {i} A")
+        cyc = last_cycle(test, frequency_Hz)
+        for ax, x, scale in ((ax_s, "displacement_m", 1e3), (ax_v, "velocity_m_s", 1.0)):
+            ax.plot(cyc[x] * scale, cyc["force_N"] * 1e-3, color="C0", lw=1.0, label="data" if k == 0 else None)
+            ax.plot(cyc[x] * scale, cyc["free_run_N"] * 1e-3, color="C3", lw=1.0, ls=":",
+                    label="BP network, free run" if k == 0 else None)  # fmt: skip
+    ax_s.set(xlabel="Displacement / mm", ylabel="Damping force / kN", title="(a) Force-displacement")
+    ax_v.set(xlabel="Velocity / (m/s)", ylabel="Damping force / kN", title="(b) Force-velocity")
+    ax_v.legend(fontsize="small", loc="upper left")
+    fig.suptitle(
+        f"Forward BP network (free run) against the virtual testbed, {frequency_Hz:g} Hz, "
+        f"{len(currents_A)} currents {min(currents_A):g}-{max(currents_A):g} A",
+        fontsize="medium",
+    )
+    save(fig, paths)

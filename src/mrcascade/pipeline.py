@@ -145,11 +145,11 @@ def calibration_fit_figure(fit_path: str, table_path: str, paths: list[str]) -> 
 
 
 def train_forward_model(
-    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str
+    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str, predictions_out: str
 ) -> None:
     """Train the forward static network (one-step, then free-run LM); write it and its error tables."""
     # Imported here: torch takes seconds to import, and the other rules' jobs do not need it.
-    from .identification.forward import forward_errors, free_run_by_test, identify_forward
+    from .identification.forward import forward_errors, free_run_by_test, identify_forward, predictions
 
     ident = identify_forward(read_parquet(data_path), cfg)
     for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
@@ -168,3 +168,9 @@ def train_forward_model(
         f"(NRMSE {float(test_free['nrmse'].iloc[0]):.2%}).",
     )  # fmt: skip
     tables.write_table(free_run_by_test(ident), by_test_csv)
+    with atomic_write(predictions_out) as tmp:
+        predictions(ident).to_parquet(tmp, index=False)
+
+
+def fig05(predictions_path: str, frequency_Hz: float, currents_A: list[float], paths: list[str]) -> None:
+    figures.fig05(pd.read_parquet(predictions_path), frequency_Hz, currents_A, paths)

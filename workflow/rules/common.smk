@@ -40,6 +40,7 @@ def all_targets():
         "results/tables/table1.csv",
         "results/tables/testbed_characteristics.csv",
         "paper_figs/fig02.pdf",
+        "paper_figs/fig05.pdf",
         "results/figures/calibration_fit.png",
         "results/tables/forward_model.csv",
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),

@@ -192,10 +192,12 @@ properties:
   figures:
     type: object
     additionalProperties: false
-    required: [fig02_currents_A, fig02_frequency_Hz]
+    required: [fig02_currents_A, fig02_frequency_Hz, fig05_currents_A, fig05_frequency_Hz]
     properties:
       fig02_currents_A: {$ref: "#/$defs/currents"}
       fig02_frequency_Hz: {$ref: "#/$defs/frequency"}
+      fig05_currents_A: {$ref: "#/$defs/currents"}
+      fig05_frequency_Hz: {$ref: "#/$defs/frequency"}
 
   identification:
     type: object

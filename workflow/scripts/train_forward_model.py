@@ -9,4 +9,5 @@ train_forward_model(
     snakemake.output.errors,
     snakemake.output.errors_md,
     snakemake.output.by_test,
+    snakemake.output.predictions,
 )

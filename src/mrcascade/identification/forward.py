@@ -104,3 +104,16 @@ def free_run_by_test(ident: ForwardIdentification) -> pd.DataFrame:
             "mse_kN2": mse(pred[idx], y[idx]) * 1e-6, "nrmse": nrmse(pred[idx], y[idx]),
         })  # fmt: skip
     return pd.DataFrame(rows)
+
+
+def predictions(ident: ForwardIdentification) -> pd.DataFrame:
+    """Measured force and the downstream network's one-step and free-run force [N] on every whole test."""
+    f = ident.data.frame
+    net = ident.network
+    return pd.DataFrame({
+        "test_id": f["test_id"].to_numpy(), "frequency_Hz": f["frequency_Hz"].to_numpy(),
+        "current_A": f["current_level_A"].to_numpy(), "time_s": f["time_s"].to_numpy(),
+        "displacement_m": f["displacement_m"].to_numpy(), "velocity_m_s": f["velocity_m_s"].to_numpy(),
+        "force_N": f["force_N"].to_numpy(), "one_step_N": net.predict(forward_features(f)),
+        "free_run_N": free_run(net, f),
+    })  # fmt: skip
