@@ -27,6 +27,8 @@ import control
 import numpy as np
 from scipy import linalg, optimize, signal
 
+from ..testbed.params import ForceDynamicsParams
+
 
 @dataclass(frozen=True)
 class Record:
@@ -146,22 +148,10 @@ def zoh_to_continuous(sys_d: control.TransferFunction) -> control.TransferFuncti
 
 
 @dataclass(frozen=True)
-class SecondOrder:
-    """``G(s) = dc_gain wn^2 / (s^2 + 2 zeta wn s + wn^2)``.
-
-    Attributes
-    ----------
-    natural_frequency_rad_s : float
-        ``wn`` [rad/s].
-    damping_ratio : float
-        ``zeta`` [-].
-    dc_gain : float
-        Static gain [-].
-    """
-
-    natural_frequency_rad_s: float
-    damping_ratio: float
-    dc_gain: float
+class SecondOrder(ForceDynamicsParams):
+    """An identified ``G(s) = dc_gain wn^2 / (s^2 + 2 zeta wn s + wn^2)``: the same three numbers as the
+    testbed's force dynamics (:class:`~mrcascade.testbed.params.ForceDynamicsParams`), with the
+    identification's conversions and simulation."""
 
     @classmethod
     def from_tf(cls, tf: control.TransferFunction) -> SecondOrder:
