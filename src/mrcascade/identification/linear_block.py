@@ -19,12 +19,15 @@ the one the model is judged by.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import control
 import numpy as np
+import pandas as pd
+from numba import njit
 from scipy import linalg, optimize, signal
 
 from ..testbed.params import ForceDynamicsParams
@@ -177,13 +180,43 @@ class SecondOrder(ForceDynamicsParams):
     def simulate(self, rec: Record) -> np.ndarray:
         """Free-run output for the record's input, first-order hold between samples, starting at
         the steady state of the first sample [N]."""
-        t = np.arange(len(rec.u)) * rec.dt
-        wn, z = self.natural_frequency_rad_s, self.damping_ratio
-        sys = signal.StateSpace([[0.0, 1.0], [-(wn**2), -2 * z * wn]], [[0.0], [1.0]],
-                                [[self.dc_gain * wn**2, 0.0]], [[0.0]])  # fmt: skip
-        x0 = [rec.u[0] / wn**2, 0.0]
-        _, y, _ = signal.lsim(sys, rec.u, t, X0=x0, interp=True)
-        return y
+        return self.response(rec.u, rec.dt)
+
+    def foh_matrices(self, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Exact first-order-hold discretisation of the paper's form (2) at sample time ``dt`` [s]:
+        ``x[k+1] = Phi x[k] + G0 u[k] + G1 (u[k+1] - u[k])``, ``y = C x``."""
+        ss = self.paper_state_space()
+        A, B, C = (np.asarray(m, dtype=float) for m in (ss.A, ss.B, ss.C))
+        M = np.zeros((4, 4))
+        M[:2, :2], M[:2, 2:3], M[2, 3] = A * dt, B * dt, 1.0
+        E = linalg.expm(M)
+        return E[:2, :2], E[:2, 2], E[:2, 3], C[0]
+
+    def response(self, u: np.ndarray, dt: float, starts: np.ndarray | None = None) -> np.ndarray:
+        """Output [N] for the input ``u`` [N] sampled every ``dt`` [s] (first-order hold); each
+        segment beginning at an index of ``starts`` (default: only 0) starts at the steady state
+        of its first input."""
+        u = np.ascontiguousarray(u, dtype=float)
+        starts = np.zeros(1, dtype=np.int64) if starts is None else np.asarray(starts, dtype=np.int64)
+        Phi, G0, G1, C = self.foh_matrices(dt)
+        x_ss = np.array([1.0 / self.natural_frequency_rad_s**2, 0.0])
+        out = np.empty_like(u)
+        _foh_run(Phi, G0, G1, C, x_ss, u, np.append(starts, len(u)), out)
+        return out
+
+
+@njit(cache=True)
+def _foh_run(Phi, G0, G1, C, x_ss, u, bounds, out):
+    for s in range(len(bounds) - 1):
+        a, b = bounds[s], bounds[s + 1]
+        x0, x1 = x_ss[0] * u[a], x_ss[1] * u[a]
+        for k in range(a, b):
+            out[k] = C[0] * x0 + C[1] * x1
+            if k + 1 < b:
+                du = u[k + 1] - u[k]
+                n0 = Phi[0, 0] * x0 + Phi[0, 1] * x1 + G0[0] * u[k] + G1[0] * du
+                n1 = Phi[1, 0] * x0 + Phi[1, 1] * x1 + G0[1] * u[k] + G1[1] * du
+                x0, x1 = n0, n1
 
 
 def fit_output_error(records: Sequence[Record], start: SecondOrder) -> SecondOrder:
@@ -236,3 +269,133 @@ def order_trials(train: Sequence[Record], test: Sequence[Record], orders=(1, 2, 
             )
         )  # fmt: skip
     return out
+
+
+# --- identification from the current-step tests ---------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class QuasiStaticSettings:
+    """How the static block's output is reconstructed on the current-step tests.
+
+    Parameters
+    ----------
+    settle_s : float
+        Samples at least this long after a change of the commanded current are taken as settled [s].
+    reversal_skip_s : float
+        Each constant-speed leg is used from this long after its start [s].
+    speed_fraction : float
+        Samples faster than this fraction of the test's median speed belong to a constant-speed leg [-].
+    degree : int
+        Degree of the polynomial in the coil current of the static map [-].
+    """
+
+    settle_s: float = 0.03
+    reversal_skip_s: float = 0.05
+    speed_fraction: float = 0.9
+    degree: int = 3
+
+    @classmethod
+    def from_mapping(cls, m) -> QuasiStaticSettings:
+        return cls(float(m["settle_s"]), float(m["reversal_skip_s"]), float(m["speed_fraction"]), int(m["degree"]))
+
+
+def _static_basis(current: np.ndarray, displacement: np.ndarray, degree: int) -> np.ndarray:
+    return np.column_stack([current**p for p in range(degree + 1)] + [displacement])
+
+
+@dataclass(frozen=True)
+class StepRecords:
+    """Records of the linear block built from the current-step tests.
+
+    Attributes
+    ----------
+    records : list of Record
+        One record per constant-speed leg: reconstructed static force ``u`` [N] and measured force ``y`` [N].
+    test_ids : list of str
+        The test each record comes from.
+    map_rms_N : dict
+        RMS residual of the static map on the settled samples, per ``"{test_id}/{direction}"`` [N].
+    """
+
+    records: list[Record]
+    test_ids: list[str]
+    map_rms_N: dict[str, float]
+
+
+def step_records(frame: pd.DataFrame, settings: QuasiStaticSettings) -> StepRecords:
+    """Reconstruct the static block's output on current-step tests at constant piston speed.
+
+    On each test and stroke direction the settled force is fitted by least squares as a polynomial
+    in the measured coil current (``current_eff_A``, the driver's output) plus a term linear in the
+    displacement (the accumulator and the slow drift of the force along a leg).  That map, applied
+    to every sample of the leg, is the static block's output ``u``; the measured force is ``y``.
+    """
+    recs, ids, rms = [], [], {}
+    for test_id, g in frame.groupby("test_id", sort=False):
+        t = g["time_s"].to_numpy(dtype=float)
+        dt = float(np.median(np.diff(t)))
+        v = g["velocity_m_s"].to_numpy(dtype=float)
+        cmd = g["current_cmd_A"].to_numpy(dtype=float)
+        cur = g["current_eff_A"].to_numpy(dtype=float)
+        x = g["displacement_m"].to_numpy(dtype=float)
+        y = g["force_N"].to_numpy(dtype=float)
+        if np.isnan(cur).any():
+            raise ValueError(f"test {test_id}: current_eff_A (measured coil current) is missing")
+        fast = np.abs(v) > settings.speed_fraction * np.median(np.abs(v))
+        direction = np.where(fast, np.sign(v), 0.0)
+        change = np.flatnonzero(np.diff(cmd) != 0) + 1
+        last_change = np.zeros(len(t), dtype=int)
+        last_change[change] = change
+        last_change = np.maximum.accumulate(last_change)
+        settled = (np.arange(len(t)) - last_change) * dt >= settings.settle_s
+        edges = np.concatenate([[0], np.flatnonzero(np.diff(direction) != 0) + 1, [len(t)]])
+        skip = round(settings.reversal_skip_s / dt)
+        for s, name in ((1.0, "extension"), (-1.0, "compression")):
+            use = (direction == s) & settled
+            if use.sum() < 10 * (settings.degree + 2):
+                raise ValueError(f"test {test_id}: too few settled samples in {name} for the static map")
+            Phi = _static_basis(cur[use], x[use], settings.degree)
+            coef, *_ = np.linalg.lstsq(Phi, y[use], rcond=None)
+            rms[f"{test_id}/{name}"] = float(np.sqrt(np.mean((y[use] - Phi @ coef) ** 2)))
+            for a, b in itertools.pairwise(edges):
+                if direction[a] != s or b - (a + skip) < 100:
+                    continue
+                sl = slice(a + skip, b)
+                recs.append(Record(_static_basis(cur[sl], x[sl], settings.degree) @ coef, y[sl], dt))
+                ids.append(str(test_id))
+    if not recs:
+        raise ValueError("no constant-speed legs long enough to identify the linear block")
+    return StepRecords(recs, ids, rms)
+
+
+@dataclass(frozen=True, eq=False)
+class LinearBlockIdentification:
+    """Order trials (ARX, alternate legs for training and test) and the second-order block used downstream."""
+
+    records: StepRecords
+    trials: list[OrderTrial]
+    arx: ARXModel
+    arx_second_order: SecondOrder
+    model: SecondOrder  # output-error refinement of the second-order ARX model
+
+    @property
+    def preferred_order(self) -> int:
+        """Order with the smallest free-run error on the test legs."""
+        return min(self.trials, key=lambda tr: tr.free_run_rmse_N).order
+
+
+def identify_linear_block(
+    frame: pd.DataFrame, settings: QuasiStaticSettings, orders=(1, 2, 3)
+) -> LinearBlockIdentification:
+    """Least-squares identification of ``G(s)`` from current-step tests (see :func:`step_records`).
+
+    ARX models of each order are fitted on alternate legs and scored on the others; the
+    second-order ARX model of all legs, converted to continuous time (ZOH inverse), starts an
+    output-error refinement, which is the model used downstream.
+    """
+    sr = step_records(frame, settings)
+    trials = order_trials(sr.records[::2], sr.records[1::2], orders)
+    arx = fit_arx(sr.records, 2)
+    start = SecondOrder.from_tf(arx.continuous_tf())
+    return LinearBlockIdentification(sr, trials, arx, start, fit_output_error(sr.records, start))
