@@ -5,9 +5,14 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 
 from mrcascade.config import load_config
+from mrcascade.data import DamperData
+from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.features import FORWARD_INPUTS, forward_features
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"
@@ -22,3 +27,37 @@ def default_config() -> dict:
 def config(default_config) -> dict:
     """A deep copy of the default configuration that a test may modify."""
     return copy.deepcopy(default_config)
+
+
+def _random_frame(n_tests=3, n=120, seed=0) -> pd.DataFrame:
+    rng = np.random.default_rng(seed)
+    frames = []
+    for k in range(n_tests):
+        t = np.arange(n + 10 * k) * 1e-3
+        frames.append(pd.DataFrame({
+            "test_id": f"t{k}", "condition": "room", "kind": "sine", "time_s": t,
+            "current_cmd_A": rng.uniform(0, 1) + 0 * t, "displacement_m": 0.05 * np.sin(3 * t + k),
+            "velocity_m_s": 0.15 * np.cos(3 * t + k), "force_N": rng.normal(0, 500, len(t)),
+        }))  # fmt: skip
+    return DamperData.from_frames(frames).frame
+
+
+def _random_net(frame: pd.DataFrame, q=4, seed=1) -> BPNetwork:
+    rng = np.random.default_rng(seed)
+    X = forward_features(frame)
+    return BPNetwork(
+        rng.normal(size=(q, 4)), rng.normal(size=q), 0.4 * rng.normal(size=q), 0.2,
+        MinMaxScaler.fit(X), MinMaxScaler.fit(frame["force_N"].to_numpy()), FORWARD_INPUTS, "force_N",
+    )  # fmt: skip
+
+
+@pytest.fixture
+def random_frame():
+    """``random_frame(n_tests, n, seed)``: a long-format frame of short tests with random forces."""
+    return _random_frame
+
+
+@pytest.fixture
+def random_net():
+    """``random_net(frame, q, seed)``: a random forward network scaled to ``frame``."""
+    return _random_net

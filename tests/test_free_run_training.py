@@ -3,38 +3,14 @@
 from __future__ import annotations
 
 import numpy as np
-import pandas as pd
 import pytest
 
-from mrcascade.data import DamperData
-from mrcascade.identification.bpnet import BPNetwork, LMSettings, MinMaxScaler
-from mrcascade.identification.features import FORWARD_INPUTS, forward_features, free_run
+from mrcascade.identification.bpnet import LMSettings
+from mrcascade.identification.features import free_run
 from mrcascade.identification.free_run_training import Trajectories, free_run_mse, simulate, train_free_run
 
 
-def random_frame(n_tests=3, n=120, seed=0) -> pd.DataFrame:
-    rng = np.random.default_rng(seed)
-    frames = []
-    for k in range(n_tests):
-        t = np.arange(n + 10 * k) * 1e-3
-        frames.append(pd.DataFrame({
-            "test_id": f"t{k}", "condition": "room", "kind": "sine", "time_s": t,
-            "current_cmd_A": rng.uniform(0, 1) + 0 * t, "displacement_m": 0.05 * np.sin(3 * t + k),
-            "velocity_m_s": 0.15 * np.cos(3 * t + k), "force_N": rng.normal(0, 500, len(t)),
-        }))  # fmt: skip
-    return DamperData.from_frames(frames).frame
-
-
-def random_net(frame: pd.DataFrame, q=4, seed=1) -> BPNetwork:
-    rng = np.random.default_rng(seed)
-    X = forward_features(frame)
-    return BPNetwork(
-        rng.normal(size=(q, 4)), rng.normal(size=q), 0.4 * rng.normal(size=q), 0.2,
-        MinMaxScaler.fit(X), MinMaxScaler.fit(frame["force_N"].to_numpy()), FORWARD_INPUTS, "force_N",
-    )  # fmt: skip
-
-
-def test_simulation_agrees_with_the_free_run_simulator():
+def test_simulation_agrees_with_the_free_run_simulator(random_frame, random_net):
     frame = random_frame()
     net = random_net(frame)
     traj = Trajectories.from_frame(frame)
@@ -43,7 +19,7 @@ def test_simulation_agrees_with_the_free_run_simulator():
     np.testing.assert_allclose(physical, free_run(net, frame), rtol=1e-10, atol=1e-8)
 
 
-def test_trajectory_jacobian_equals_finite_differences():
+def test_trajectory_jacobian_equals_finite_differences(random_frame, random_net):
     frame = random_frame(n=60)
     net = random_net(frame)
     traj = Trajectories.from_frame(frame)
@@ -57,7 +33,7 @@ def test_trajectory_jacobian_equals_finite_differences():
         np.testing.assert_allclose(J[..., j][traj.mask], fd[traj.mask], rtol=1e-5, atol=1e-8)
 
 
-def test_free_run_training_recovers_a_recurrent_teacher():
+def test_free_run_training_recovers_a_recurrent_teacher(random_frame, random_net):
     frame = random_frame(n_tests=4, n=200, seed=3)
     teacher = random_net(frame, q=4, seed=5)
     # the teacher's own free-run output becomes the "measured" force

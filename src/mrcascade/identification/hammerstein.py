@@ -1,0 +1,138 @@
+"""The composed Hammerstein model (Section 2.3): forward static network, then the linear block G(s).
+
+The static block runs at the model rate in free run (its own previous output fed
+back), and its output drives the second-order linear block, discretised exactly
+with a first-order hold at the same sample time.  Both the static block's output
+and the composed output are returned, so the effect of G(s) is visible.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..data import atomic_write
+from ..metrics import mse, nrmse
+from .bpnet import BPNetwork
+from .features import free_run
+from .linear_block import SecondOrder
+
+
+def segment_starts(test_ids: np.ndarray) -> np.ndarray:
+    """Index of the first sample of every test in a long-format column of test ids."""
+    ids = np.asarray(test_ids)
+    return np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
+
+
+def sample_time(frame: pd.DataFrame) -> float:
+    """The (uniform) sample time of a long-format frame [s]; raises if the tests disagree."""
+    dts = frame.groupby("test_id", sort=False)["time_s"].apply(lambda t: float(np.median(np.diff(t.to_numpy()))))
+    if dts.empty or not np.allclose(dts, dts.iloc[0], rtol=1e-6):
+        raise ValueError(f"tests have different sample times: {sorted(set(np.round(dts, 9)))}")
+    return float(dts.iloc[0])
+
+
+@dataclass(frozen=True)
+class HammersteinResponse:
+    """Free-run output of the Hammerstein model on a long-format frame.
+
+    Attributes
+    ----------
+    test_id : numpy.ndarray
+        Test of each sample.
+    time_s : numpy.ndarray
+        Time since the start of the test [s].
+    static_N : numpy.ndarray
+        Output of the static block [N].
+    force_N : numpy.ndarray
+        Output of the linear block, the model's damping force [N].
+    """
+
+    test_id: np.ndarray
+    time_s: np.ndarray
+    static_N: np.ndarray
+    force_N: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class HammersteinModel:
+    """Static BP network followed by a second-order linear block."""
+
+    static: BPNetwork
+    linear: SecondOrder
+
+    def simulate(self, frame: pd.DataFrame) -> HammersteinResponse:
+        """Free run on every test of ``frame`` (inputs ``current_cmd_A``, ``displacement_m``,
+        ``velocity_m_s``; each test starts from its first measured ``force_N``, with the linear
+        block at its steady state)."""
+        static = free_run(self.static, frame)
+        ids = frame["test_id"].to_numpy()
+        force = self.linear.response(static, sample_time(frame), segment_starts(ids))
+        return HammersteinResponse(ids, frame["time_s"].to_numpy(dtype=float), static, force)
+
+
+def save_linear_block(block: SecondOrder, path: str | os.PathLike, metadata: dict | None = None) -> Path:
+    """Write the linear block as JSON: ``wn`` [rad/s], ``zeta`` [-], DC gain [-], and metadata."""
+    doc = {"linear_block": asdict(block), **(metadata or {})}
+    with atomic_write(path) as tmp:
+        Path(tmp).write_text(json.dumps(doc, indent=2, sort_keys=True) + "\n")
+    return Path(path)
+
+
+def load_linear_block(path: str | os.PathLike) -> SecondOrder:
+    """Read a linear block written by :func:`save_linear_block`."""
+    try:
+        doc = json.loads(Path(path).read_text())
+        block = doc["linear_block"]
+        out = SecondOrder(float(block["natural_frequency_rad_s"]), float(block["damping_ratio"]),
+                          float(block["dc_gain"]))  # fmt: skip
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{path}: not a linear-block file ({exc})") from exc
+    if not (out.natural_frequency_rad_s > 0 and out.damping_ratio > 0 and np.isfinite(out.dc_gain)):
+        raise ValueError(f"{path}: linear block {out} is not a stable second-order lag")
+    return out
+
+
+def peak_speed_tests(frame: pd.DataFrame, peak_speed_m_s: float, rtol: float = 0.03) -> pd.DataFrame:
+    """The sinusoidal tests whose peak piston speed ``2 pi f A`` is within ``rtol`` of ``peak_speed_m_s``."""
+    speed = 2 * np.pi * frame["frequency_Hz"] * frame["amplitude_m"]
+    sel = frame[np.isclose(speed, peak_speed_m_s, rtol=rtol)]
+    if sel.empty:
+        raise ValueError(f"no sinusoidal test at a peak speed of {peak_speed_m_s} m/s")
+    return sel.reset_index(drop=True)
+
+
+def validation_errors(frame: pd.DataFrame, response: HammersteinResponse) -> pd.DataFrame:
+    """Free-run errors of the Hammerstein model, one row per test.
+
+    Columns: ``test_id``, ``current_A``, ``max_error_kN`` [kN], ``mse_kN2`` [kN^2],
+    ``nrmse`` (RMS error over RMS force, dimensionless), and the same NRMSE of the
+    static block alone, ``nrmse_static``.
+    """
+    y = frame["force_N"].to_numpy(dtype=float)
+    rows = []
+    for test_id, idx in frame.groupby("test_id", sort=False).indices.items():
+        f, s = response.force_N[idx], response.static_N[idx]
+        rows.append({
+            "test_id": test_id, "current_A": float(frame["current_level_A"].iloc[idx[0]]),
+            "max_error_kN": float(np.max(np.abs(f - y[idx]))) * 1e-3, "mse_kN2": mse(f, y[idx]) * 1e-6,
+            "nrmse": nrmse(f, y[idx]), "nrmse_static": nrmse(s, y[idx]),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+__all__ = [
+    "HammersteinModel",
+    "HammersteinResponse",
+    "load_linear_block",
+    "peak_speed_tests",
+    "sample_time",
+    "save_linear_block",
+    "segment_starts",
+    "validation_errors",
+]
