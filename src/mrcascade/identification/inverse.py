@@ -1,0 +1,722 @@
+"""Inverse model of the forward static block (Section 3.1) and force tracking through it.
+
+The inverse network is a BP network (:class:`~.bpnet.BPNetwork`, 12 tanh
+neurons by default) with the inputs, in this order, piston displacement [m],
+piston velocity [m/s], damping force at this sample [N] and current at the
+previous sample [A], and the current at this sample [A] as output::
+
+    i(k) = N_inv(x(k), v(k), F(k), i(k-1))
+
+The previous current is the last input, so the free-run simulator and trainer
+of :mod:`.free_run_training` apply unchanged.
+
+Training data.  The sinusoidal tests hold the current constant, so an inverse
+trained on them learns ``i(k) = i(k-1)``.  The inverse is trained instead to
+invert the forward network: on the piston motion of the given segments the
+forward network runs in free run, driven by a seeded random piecewise-constant
+current (levels uniform in ``levels_A``, hold times uniform in ``hold_s``), and
+its force is recorded; the pairs ``(x, v, F(k), i(k-1)) -> i(k)`` are the
+training data.  As for the forward network (ERRATA.md, E15), the inverse is
+trained one step ahead by Levenberg-Marquardt (true previous current), then by
+Levenberg-Marquardt on the free-run residual (its own previous output).
+
+Use.  In free run the inverse feeds back its own previous output, clipped to
+the admissible current range; :func:`track_force` puts it in series with the
+forward network, sample by sample, to follow a desired force.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+from numba import njit
+
+from ..metrics import max_abs_error, mse, nrmse, rms
+from .bpnet import BPNetwork, LMSettings, TrainingResult, train_lm
+from .features import free_run, previous
+from .free_run_training import Trajectories, train_free_run
+
+INVERSE_INPUTS = ("displacement_m", "velocity_m_s", "force_N", "current_prev_A")
+INVERSE_OUTPUT = "current_A"
+INITIAL_CURRENT_GRID = 101  # currents tried by the initial-current rule of track_force
+
+__all__ = [
+    "INVERSE_INPUTS",
+    "INVERSE_OUTPUT",
+    "InverseDataset",
+    "InverseIdentification",
+    "TrackingResult",
+    "forward_force",
+    "identification_errors",
+    "identify_inverse",
+    "initial_current",
+    "inverse_dataset",
+    "inverse_errors",
+    "inverse_free_run",
+    "random_current_profile",
+    "sample_time_s",
+    "track_force",
+    "tracking_errors",
+]
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _test_offsets(test_ids) -> np.ndarray:
+    """Start of every run of equal consecutive ``test_ids`` and the total length, int64 (n_tests + 1,)."""
+    ids = np.asarray(test_ids)
+    if ids.ndim != 1 or ids.size == 0:
+        raise ValueError(f"expected a non-empty 1-D array of test ids, got shape {ids.shape}")
+    starts = np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
+    return np.concatenate([starts, [ids.size]]).astype(np.int64)
+
+
+def _range(pair, what: str) -> tuple[float, float]:
+    lo, hi = (float(v) for v in pair)
+    if not (math.isfinite(lo) and math.isfinite(hi) and hi >= lo):
+        raise ValueError(f"{what} must be a finite (low, high) pair with high >= low, got {pair!r}")
+    return lo, hi
+
+
+def _per_test(value, n_tests: int, what: str) -> np.ndarray:
+    a = np.asarray(value, dtype=np.float64)
+    if a.ndim == 0:
+        return np.full(n_tests, float(a))
+    if a.shape != (n_tests,):
+        raise ValueError(f"{what}: expected a scalar or one value per test ({n_tests}), got shape {a.shape}")
+    return a.copy()
+
+
+def _column(values, n: int, what: str) -> np.ndarray:
+    a = np.array(values, dtype=np.float64)  # a copy: the caller's array is never frozen or aliased
+    if a.shape != (n,):
+        raise ValueError(f"{what}: expected shape ({n},), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{what} contains NaN or inf")
+    return a
+
+
+def _folded(net: BPNetwork, what: str):
+    if net.n_inputs != 4:
+        raise ValueError(f"{what} must have 4 inputs, has {net.n_inputs}")
+    f = net.folded
+    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
+
+
+def sample_time_s(frame: pd.DataFrame) -> float:
+    """Sample time [s] of ``frame``: the median step of ``time_s`` within its tests.
+
+    Parameters
+    ----------
+    frame : pandas.DataFrame
+        Rows with ``test_id`` and ``time_s`` [s], tests in contiguous runs of rows.
+
+    Raises
+    ------
+    ValueError
+        If no test has two samples or the median step is not positive.
+    """
+    t = frame["time_s"].to_numpy(dtype=float)
+    ids = frame["test_id"].to_numpy()
+    same = ids[1:] == ids[:-1]
+    steps = np.diff(t)[same]
+    if steps.size == 0:
+        raise ValueError("no test has two samples: the sample time is undefined")
+    dt = float(np.median(steps))
+    if not dt > 0:
+        raise ValueError(f"median time step {dt!r} s is not positive")
+    return dt
+
+
+# --------------------------------------------------------------------------- training data
+
+
+def random_current_profile(
+    n_samples: int,
+    dt_s: float,
+    levels_A: Sequence[float] = (0.0, 1.0),
+    hold_s: Sequence[float] = (0.02, 0.1),
+    *,
+    rng: np.random.Generator | int,
+) -> np.ndarray:
+    """Piecewise-constant random current: levels uniform in ``levels_A``, holds uniform in ``hold_s``.
+
+    Parameters
+    ----------
+    n_samples : int
+        Length of the profile [samples].
+    dt_s : float
+        Sample time [s].
+    levels_A : (float, float)
+        Range ``(low, high)`` the levels are drawn from, uniformly [A].
+    hold_s : (float, float)
+        Range ``(low, high)`` each hold time is drawn from, uniformly [s]; a hold
+        lasts ``max(1, round(hold / dt_s))`` samples.
+    rng : numpy.random.Generator or int
+        Random generator, or the seed of a new one.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_samples,)
+        Current [A].  The last hold is cut at ``n_samples``.
+
+    Notes
+    -----
+    Draws alternate level, hold, level, hold, ...; the profile depends only on
+    the generator state, ``n_samples``, ``dt_s`` and the ranges.
+    """
+    n_samples = int(n_samples)
+    if n_samples < 0:
+        raise ValueError(f"n_samples must be non-negative, got {n_samples}")
+    if not (math.isfinite(dt_s) and dt_s > 0):
+        raise ValueError(f"dt_s must be positive, got {dt_s!r}")
+    lo, hi = _range(levels_A, "levels_A")
+    h_lo, h_hi = _range(hold_s, "hold_s")
+    if h_lo <= 0:
+        raise ValueError(f"hold times must be positive, got {hold_s!r}")
+    rng = np.random.default_rng(rng)
+    out = np.empty(n_samples)
+    k = 0
+    while k < n_samples:
+        level = rng.uniform(lo, hi)
+        n_hold = max(1, round(rng.uniform(h_lo, h_hi) / dt_s))
+        out[k : k + n_hold] = level
+        k += n_hold
+    return out
+
+
+def forward_force(forward_net: BPNetwork, frame: pd.DataFrame, current_A) -> np.ndarray:
+    """Free-run force of the forward network on the motion of ``frame`` driven by ``current_A``.
+
+    Parameters
+    ----------
+    forward_net : BPNetwork
+        Forward static network, inputs (current [A], displacement [m], velocity [m/s],
+        previous force [N]).
+    frame : pandas.DataFrame
+        Rows with ``test_id``, ``displacement_m`` [m], ``velocity_m_s`` [m/s] and
+        ``force_N`` [N]; each test starts from its first ``force_N``.
+    current_A : array_like, shape (n,)
+        Current replacing the frame's ``current_cmd_A`` [A].
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Force [N], see :func:`.features.free_run`.
+    """
+    current = _column(current_A, len(frame), "current_A")
+    return free_run(forward_net, frame.assign(current_cmd_A=current))
+
+
+@dataclass(frozen=True, eq=False)
+class InverseDataset:
+    """Per-sample training or test data of the inverse network; tests are runs of equal ``test_id``.
+
+    Parameters
+    ----------
+    test_id : numpy.ndarray, shape (n,)
+        Test (segment) of every sample.
+    time_s : numpy.ndarray, shape (n,)
+        Time [s].
+    displacement_m : numpy.ndarray, shape (n,)
+        Piston displacement [m].
+    velocity_m_s : numpy.ndarray, shape (n,)
+        Piston velocity [m/s].
+    force_N : numpy.ndarray, shape (n,)
+        The forward network's free-run force under ``current_A`` [N].
+    current_A : numpy.ndarray, shape (n,)
+        The random current profile [A].
+    """
+
+    test_id: np.ndarray
+    time_s: np.ndarray
+    displacement_m: np.ndarray
+    velocity_m_s: np.ndarray
+    force_N: np.ndarray
+    current_A: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = len(self.test_id)
+        _test_offsets(self.test_id)
+        for name in ("time_s", "displacement_m", "velocity_m_s", "force_N", "current_A"):
+            a = _column(getattr(self, name), n, name)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        ids = np.array(self.test_id)
+        ids.setflags(write=False)
+        object.__setattr__(self, "test_id", ids)
+
+    def __len__(self) -> int:
+        return len(self.test_id)
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """Start row of every test and the number of rows, shape (n_tests + 1,)."""
+        return _test_offsets(self.test_id)
+
+    @property
+    def current_prev_A(self) -> np.ndarray:
+        """Current at the previous sample within each test [A] (a test's first sample repeats itself)."""
+        return previous(self.current_A, self.test_id)
+
+    def features(self) -> np.ndarray:
+        """One-step inputs of the inverse network, shape (n, 4): ``x`` [m], ``v`` [m/s], ``F`` [N], previous
+        ``i`` [A] (:attr:`current_prev_A`)."""
+        return np.column_stack([self.displacement_m, self.velocity_m_s, self.force_N, self.current_prev_A])
+
+    def trajectories(self) -> Trajectories:
+        """The tests side by side for free-run training: ``U = (x, v, F)``, ``y = i``, ``y0`` = first current."""
+        off = self.offsets
+        lengths = np.diff(off)
+        T, B = int(lengths.max()), len(lengths)
+        Ux = np.column_stack([self.displacement_m, self.velocity_m_s, self.force_N])
+        U = np.zeros((T, B, 3))
+        y = np.zeros((T, B))
+        mask = np.zeros((T, B), dtype=bool)
+        for b in range(B):
+            a, e = off[b], off[b + 1]
+            n = e - a
+            U[:n, b], y[:n, b], mask[:n, b] = Ux[a:e], self.current_A[a:e], True
+            U[n:, b] = Ux[e - 1]  # padding repeats the last sample (masked out)
+            y[n:, b] = self.current_A[e - 1]
+        return Trajectories(U, y, mask, self.current_A[off[:-1]].copy())
+
+    def frame(self) -> pd.DataFrame:
+        """The data as a frame: ``test_id``, ``time_s``, ``displacement_m``, ``velocity_m_s``,
+        ``current_cmd_A`` (the profile) and ``force_N`` (the forward network's force)."""
+        return pd.DataFrame({
+            "test_id": self.test_id, "time_s": self.time_s, "displacement_m": self.displacement_m,
+            "velocity_m_s": self.velocity_m_s, "current_cmd_A": self.current_A, "force_N": self.force_N,
+        })  # fmt: skip
+
+
+def inverse_dataset(
+    forward_net: BPNetwork,
+    frame: pd.DataFrame,
+    levels_A: Sequence[float] = (0.0, 1.0),
+    hold_s: Sequence[float] = (0.02, 0.1),
+    *,
+    seed: int | Sequence[int],
+) -> InverseDataset:
+    """Data to train or test the inverse: the forward network driven by a random current on the frame's motion.
+
+    Parameters
+    ----------
+    forward_net : BPNetwork
+        Forward static network, inputs (current [A], displacement [m], velocity [m/s], previous force [N]).
+    frame : pandas.DataFrame
+        Segments with ``test_id``, ``time_s`` [s], ``displacement_m`` [m], ``velocity_m_s`` [m/s]
+        and ``force_N`` [N] (the first force of each segment starts the forward free run),
+        e.g. :meth:`.features.Split.segments`.
+    levels_A : (float, float)
+        Range of the current levels [A].
+    hold_s : (float, float)
+        Range of the hold times [s], converted to samples at :func:`sample_time_s`.
+    seed : int or sequence of int
+        Seed of the current profiles (:func:`numpy.random.default_rng`).
+
+    Returns
+    -------
+    InverseDataset
+        One profile per test, drawn test after test from one generator.
+    """
+    dt = sample_time_s(frame)
+    off = _test_offsets(frame["test_id"].to_numpy())
+    rng = np.random.default_rng(seed)
+    current = np.concatenate([
+        random_current_profile(int(off[j + 1] - off[j]), dt, levels_A, hold_s, rng=rng) for j in range(len(off) - 1)
+    ])  # fmt: skip
+    return InverseDataset(
+        test_id=frame["test_id"].to_numpy(), time_s=frame["time_s"].to_numpy(dtype=float),
+        displacement_m=frame["displacement_m"].to_numpy(dtype=float),
+        velocity_m_s=frame["velocity_m_s"].to_numpy(dtype=float),
+        force_N=forward_force(forward_net, frame, current), current_A=current,
+    )  # fmt: skip
+
+
+# --------------------------------------------------------------------------- identification
+
+
+@dataclass(frozen=True, eq=False)
+class InverseIdentification:
+    """The two trained inverse networks and the data they were trained and tested on.
+
+    Parameters
+    ----------
+    train, test : InverseDataset
+        Training and held-out data (different current profiles).
+    one_step : TrainingResult
+        One-step (true previous current) LM training, early-stopped on ``test``.
+    free_run : TrainingResult
+        Free-run LM training continued from ``one_step.network``.
+    current_range_A : (float, float)
+        Admissible current ``(low, high)`` [A], the range of the training levels.
+    """
+
+    train: InverseDataset
+    test: InverseDataset
+    one_step: TrainingResult
+    free_run: TrainingResult
+    current_range_A: tuple[float, float]
+
+    @property
+    def network(self) -> BPNetwork:
+        """The model used downstream: the free-run-trained network."""
+        return self.free_run.network
+
+
+def identify_inverse(
+    forward_net: BPNetwork,
+    train_frame: pd.DataFrame,
+    test_frame: pd.DataFrame,
+    cfg: Mapping,
+    *,
+    profile_seed: int,
+) -> InverseIdentification:
+    """Train the inverse network on the forward network driven by random currents.
+
+    Parameters
+    ----------
+    forward_net : BPNetwork
+        Forward static network to invert.
+    train_frame, test_frame : pandas.DataFrame
+        Training and test segments whose motion is used (columns as for :func:`inverse_dataset`).
+    cfg : mapping
+        ``n_hidden`` (hidden neurons), ``seed`` (initial weights), ``levels_A`` (current range [A]),
+        ``hold_s`` (hold-time range [s]), ``one_step`` and ``free_run`` (:meth:`LMSettings.from_mapping`).
+    profile_seed : int
+        Seed of the current profiles; the training and test profiles are drawn from the
+        independent streams ``(profile_seed, 0)`` and ``(profile_seed, 1)``.
+
+    Returns
+    -------
+    InverseIdentification
+
+    Notes
+    -----
+    As for the forward network, the test data early-stop the one-step training
+    (``max_fail``) and the free-run training runs its ``max_epochs`` on the
+    training data.  The free-run training feeds back the unclipped output;
+    :func:`inverse_free_run` and :func:`track_force` clip it to ``levels_A``.
+    """
+    levels = _range(cfg["levels_A"], "levels_A")
+    hold = _range(cfg["hold_s"], "hold_s")
+    train = inverse_dataset(forward_net, train_frame, levels, hold, seed=(int(profile_seed), 0))
+    test = inverse_dataset(forward_net, test_frame, levels, hold, seed=(int(profile_seed), 1))
+    one = train_lm(
+        train.features(), train.current_A, n_hidden=int(cfg["n_hidden"]), seed=int(cfg["seed"]),
+        settings=LMSettings.from_mapping(cfg["one_step"]), X_val=test.features(), y_val=test.current_A,
+        input_names=INVERSE_INPUTS, output_name=INVERSE_OUTPUT,
+    )  # fmt: skip
+    refined = train_free_run(one.network, train.trajectories(), LMSettings.from_mapping(cfg["free_run"]))
+    return InverseIdentification(train, test, one, refined, levels)
+
+
+# --------------------------------------------------------------------------- free run of the inverse
+
+
+@njit(cache=True)
+def _net(W1, b1, w2, b2, x0, x1, x2, x3):
+    out = b2
+    for j in range(W1.shape[0]):
+        out += w2[j] * math.tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
+    return out
+
+
+@njit(cache=True)
+def _clip(value, lo, hi):
+    return min(max(value, lo), hi)
+
+
+@njit(cache=True)
+def _inverse_free_run(offsets, x, v, F, i0, W1, b1, w2, b2, lo, hi, out):
+    for j in range(offsets.shape[0] - 1):
+        i_prev = _clip(i0[j], lo, hi)
+        for k in range(offsets[j], offsets[j + 1]):
+            i_prev = _clip(_net(W1, b1, w2, b2, x[k], v[k], F[k], i_prev), lo, hi)
+            out[k] = i_prev
+
+
+def inverse_free_run(
+    inverse_net: BPNetwork,
+    displacement_m,
+    velocity_m_s,
+    force_N,
+    test_ids,
+    current0_A,
+    i_range: Sequence[float] = (0.0, 1.0),
+) -> np.ndarray:
+    """The inverse network in free run on a desired force, its clipped previous output fed back.
+
+    ``i(k) = clip(N_inv(x(k), v(k), F(k), i(k-1)))`` with ``i(-1) = clip(current0_A)`` in every test.
+
+    Parameters
+    ----------
+    inverse_net : BPNetwork
+        Inverse network, inputs (displacement [m], velocity [m/s], force [N], previous current [A]).
+    displacement_m : array_like, shape (n,)
+        Piston displacement [m].
+    velocity_m_s : array_like, shape (n,)
+        Piston velocity [m/s].
+    force_N : array_like, shape (n,)
+        Desired force [N].
+    test_ids : array_like, shape (n,)
+        Test of every sample; each run of equal consecutive ids is simulated on its own.
+    current0_A : float or array_like, shape (n_tests,)
+        Current before the first sample of each test, ``i(-1)`` [A].
+    i_range : (float, float)
+        Admissible current ``(low, high)`` [A]; outputs and the fed-back current are clipped to it.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        Current [A].
+    """
+    off = _test_offsets(test_ids)
+    n = int(off[-1])
+    lo, hi = _range(i_range, "i_range")
+    out = np.empty(n)
+    _inverse_free_run(
+        off, _column(displacement_m, n, "displacement_m"), _column(velocity_m_s, n, "velocity_m_s"),
+        _column(force_N, n, "force_N"), _per_test(current0_A, len(off) - 1, "current0_A"),
+        *_folded(inverse_net, "inverse_net"), lo, hi, out,
+    )  # fmt: skip
+    return out
+
+
+def inverse_errors(
+    inverse_net: BPNetwork, dataset: InverseDataset, i_range: Sequence[float] = (0.0, 1.0)
+) -> pd.DataFrame:
+    """Current error of the inverse network on ``dataset``, one step ahead and in free run.
+
+    Parameters
+    ----------
+    inverse_net : BPNetwork
+        Inverse network.
+    dataset : InverseDataset
+        Motion, the forward network's force and the current that produced it.
+    i_range : (float, float)
+        Admissible current [A]; the free-run current is clipped to it (:func:`inverse_free_run`),
+        each test starting from its true first current.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Rows ``mode`` = ``one-step`` (true previous current, unclipped output) and ``free-run``;
+        columns ``current_rmse_A`` [A], ``current_max_error_A`` [A] and ``nrmse`` (RMS error over
+        RMS current, dimensionless).
+    """
+    i = dataset.current_A
+    one = inverse_net.predict(dataset.features())
+    fr = inverse_free_run(
+        inverse_net, dataset.displacement_m, dataset.velocity_m_s, dataset.force_N, dataset.test_id,
+        i[dataset.offsets[:-1]], i_range,
+    )  # fmt: skip
+    return pd.DataFrame([
+        {"mode": mode, "current_rmse_A": rms(pred - i), "current_max_error_A": max_abs_error(pred, i),
+         "nrmse": nrmse(pred, i)}
+        for mode, pred in (("one-step", one), ("free-run", fr))
+    ])  # fmt: skip
+
+
+def identification_errors(ident: InverseIdentification) -> pd.DataFrame:
+    """:func:`inverse_errors` of both trained networks on the training and test data.
+
+    Parameters
+    ----------
+    ident : InverseIdentification
+        Trained networks, data and admissible current range [A].
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``network`` (one-step trained or free-run trained), ``part`` (train or test),
+        then those of :func:`inverse_errors`.
+    """
+    frames = []
+    for label, result in (("one-step trained", ident.one_step), ("free-run trained", ident.free_run)):
+        for part, ds in (("train", ident.train), ("test", ident.test)):
+            e = inverse_errors(result.network, ds, ident.current_range_A)
+            e.insert(0, "part", part)
+            e.insert(0, "network", label)
+            frames.append(e)
+    return pd.concat(frames, ignore_index=True)
+
+
+# --------------------------------------------------------------------------- force tracking
+
+
+@dataclass(frozen=True, eq=False)
+class TrackingResult:
+    """Response of the forward network driven by the inverse network's current.
+
+    Parameters
+    ----------
+    test_id : numpy.ndarray, shape (n,)
+        Test of every sample.
+    time_s : numpy.ndarray, shape (n,)
+        Time [s].
+    displacement_m : numpy.ndarray, shape (n,)
+        Piston displacement [m].
+    velocity_m_s : numpy.ndarray, shape (n,)
+        Piston velocity [m/s].
+    desired_N : numpy.ndarray, shape (n,)
+        Desired force [N].
+    force_N : numpy.ndarray, shape (n,)
+        The forward network's force [N].
+    current_A : numpy.ndarray, shape (n,)
+        The inverse network's (clipped) current [A].
+    current0_A : numpy.ndarray, shape (n_tests,)
+        Current ``i(-1)`` before each test's first sample [A].
+    """
+
+    test_id: np.ndarray
+    time_s: np.ndarray
+    displacement_m: np.ndarray
+    velocity_m_s: np.ndarray
+    desired_N: np.ndarray
+    force_N: np.ndarray
+    current_A: np.ndarray
+    current0_A: np.ndarray
+
+    def frame(self) -> pd.DataFrame:
+        """The per-sample arrays (all but ``current0_A``) as a frame."""
+        return pd.DataFrame({
+            "test_id": self.test_id, "time_s": self.time_s, "displacement_m": self.displacement_m,
+            "velocity_m_s": self.velocity_m_s, "desired_N": self.desired_N, "force_N": self.force_N,
+            "current_A": self.current_A,
+        })  # fmt: skip
+
+
+def initial_current(
+    forward_net: BPNetwork, displacement_m, velocity_m_s, force_N, i_range: Sequence[float] = (0.0, 1.0)
+) -> np.ndarray:
+    """Current that holds the forward network's force at ``force_N``: ``argmin_i |N(i, x, v, F) - F|``.
+
+    Parameters
+    ----------
+    forward_net : BPNetwork
+        Forward static network.
+    displacement_m, velocity_m_s, force_N : array_like, shape (n_tests,)
+        Displacement [m], velocity [m/s] and force [N] at each test's first sample.
+    i_range : (float, float)
+        Admissible current [A], searched on :data:`INITIAL_CURRENT_GRID` equally spaced values
+        (ties go to the lowest current).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_tests,)
+        Current [A].
+    """
+    lo, hi = _range(i_range, "i_range")
+    grid = np.linspace(lo, hi, INITIAL_CURRENT_GRID)
+    x, v, F = (np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in (displacement_m, velocity_m_s, force_N))
+    out = np.empty(x.shape)
+    for j in range(x.size):
+        X = np.column_stack([grid, np.full_like(grid, x[j]), np.full_like(grid, v[j]), np.full_like(grid, F[j])])
+        out[j] = grid[np.argmin(np.abs(forward_net.predict(X) - F[j]))]
+    return out
+
+
+@njit(cache=True)
+def _track(offsets, x, v, Fd, i0, Wi1, bi1, wi2, bi2, Wf1, bf1, wf2, bf2, lo, hi, current, force):
+    for j in range(offsets.shape[0] - 1):
+        a = offsets[j]
+        i_prev = _clip(i0[j], lo, hi)
+        F_prev = Fd[a]
+        for k in range(a, offsets[j + 1]):
+            i_prev = _clip(_net(Wi1, bi1, wi2, bi2, x[k], v[k], Fd[k], i_prev), lo, hi)
+            F_prev = _net(Wf1, bf1, wf2, bf2, i_prev, x[k], v[k], F_prev)
+            current[k] = i_prev
+            force[k] = F_prev
+
+
+def track_force(
+    forward_net: BPNetwork,
+    inverse_net: BPNetwork,
+    frame: pd.DataFrame,
+    desired_force_N,
+    i_range: Sequence[float] = (0.0, 1.0),
+    current0_A=None,
+) -> TrackingResult:
+    """Follow a desired force with the inverse network in series with the forward network (open loop).
+
+    Sample by sample, in every test::
+
+        i(k) = clip(N_inv(x(k), v(k), F*(k), i(k-1)))
+        F(k) = N(i(k), x(k), v(k), F(k-1))
+
+    with ``F(-1) = F*(0)`` and, unless ``current0_A`` is given, ``i(-1)`` from
+    :func:`initial_current`: the admissible current whose forward one-step force
+    from ``F*(0)`` at the first sample's motion is closest to ``F*(0)``.
+
+    Parameters
+    ----------
+    forward_net : BPNetwork
+        Forward static network, inputs (current [A], displacement [m], velocity [m/s], previous force [N]).
+    inverse_net : BPNetwork
+        Inverse network, inputs (displacement [m], velocity [m/s], force [N], previous current [A]).
+    frame : pandas.DataFrame
+        Rows with ``test_id``, ``time_s`` [s], ``displacement_m`` [m] and ``velocity_m_s`` [m/s].
+    desired_force_N : array_like, shape (n,)
+        Desired force F* [N].
+    i_range : (float, float)
+        Admissible current ``(low, high)`` [A].
+    current0_A : float or array_like, shape (n_tests,), optional
+        ``i(-1)`` of each test [A], overriding the rule above.
+
+    Returns
+    -------
+    TrackingResult
+    """
+    ids = frame["test_id"].to_numpy()
+    off = _test_offsets(ids)
+    n = int(off[-1])
+    lo, hi = _range(i_range, "i_range")
+    x = _column(frame["displacement_m"].to_numpy(dtype=float), n, "displacement_m")
+    v = _column(frame["velocity_m_s"].to_numpy(dtype=float), n, "velocity_m_s")
+    Fd = _column(desired_force_N, n, "desired_force_N")
+    starts = off[:-1]
+    if current0_A is None:
+        i0 = initial_current(forward_net, x[starts], v[starts], Fd[starts], (lo, hi))
+    else:
+        i0 = _per_test(current0_A, len(starts), "current0_A")
+    current, force = np.empty(n), np.empty(n)
+    _track(off, x, v, Fd, i0, *_folded(inverse_net, "inverse_net"), *_folded(forward_net, "forward_net"),
+           lo, hi, current, force)  # fmt: skip
+    return TrackingResult(
+        test_id=ids, time_s=frame["time_s"].to_numpy(dtype=float), displacement_m=x, velocity_m_s=v,
+        desired_N=Fd, force_N=force, current_A=current, current0_A=np.clip(i0, lo, hi),
+    )  # fmt: skip
+
+
+def tracking_errors(result: TrackingResult) -> pd.DataFrame:
+    """Force-tracking error per test and over all samples.
+
+    Parameters
+    ----------
+    result : TrackingResult
+        Desired force [N] and the forward network's force [N] per sample.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per test (in order) and a last row ``test_id = "all"``; columns
+        ``max_error_kN`` [kN], ``mse_kN2`` [kN^2] and ``nrmse`` (RMS error over RMS desired
+        force, dimensionless).
+    """
+    off = _test_offsets(result.test_id)
+    parts = [(str(result.test_id[a]), slice(a, b)) for a, b in itertools.pairwise(off)]
+    parts.append(("all", slice(0, int(off[-1]))))
+    return pd.DataFrame([
+        {"test_id": name, "max_error_kN": max_abs_error(result.force_N[s], result.desired_N[s]) * 1e-3,
+         "mse_kN2": mse(result.force_N[s], result.desired_N[s]) * 1e-6,
+         "nrmse": nrmse(result.force_N[s], result.desired_N[s])}
+        for name, s in parts
+    ])  # fmt: skip
