@@ -245,3 +245,21 @@ def test_edited_sidecar_is_rejected(saved):
     side.write_text(json.dumps(meta))
     with pytest.raises(ValueError, match=re.escape(str(side)) + ".*n_hidden=7"):
         BPNetwork.load(path)
+
+
+def test_sidecar_records_a_fingerprint_of_the_training_data(tmp_path, teacher_problem):
+    import pandas as pd
+
+    from mrcascade.identification.bpnet import data_fingerprint
+
+    _, X, y, _, _, _ = teacher_problem
+    frame = pd.DataFrame(X, columns=list(NAMES)).assign(test_id="a", y=y)
+    fp = data_fingerprint(frame, "teacher")
+    assert fp["rows"] == len(y) and fp["columns"][-1] == "y" and len(fp["sha256"]) == 64
+    changed = frame.copy()
+    changed.iloc[3, 0] += 1e-12
+    assert data_fingerprint(changed, "teacher")["sha256"] != fp["sha256"]
+    assert data_fingerprint(frame.copy(), "teacher") == fp
+    res = train_lm(X, y, n_hidden=3, seed=STUDENT_SEED, settings=LMSettings(max_epochs=2), input_names=NAMES)
+    path = res.save(tmp_path / "net.npz", fp)
+    assert json.loads(path.with_suffix(".json").read_text())["training"]["data"] == fp

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from mrcascade.identification.bpnet import BPNetwork
@@ -67,3 +68,32 @@ def test_model_data_needs_sine_tests(ident):
     steps = ident.data.frame.assign(kind="current_steps")
     with pytest.raises(ValueError, match="no sinusoidal tests"):
         model_data(DamperData(steps), 5)
+
+
+def test_model_data_can_add_the_current_step_tests(ident):
+    from mrcascade.data import DamperData
+
+    f = ident.data.frame
+    steps = f[f["test_id"] == ident.data.test_ids[0]].assign(test_id="steps_x", kind="current_steps")
+    both = DamperData(pd.concat([f, steps], ignore_index=True))
+    assert set(model_data(both, 1).frame["kind"]) == {"sine"}
+    assert set(model_data(both, 1, ("sine", "current_steps")).frame["kind"]) == {"sine", "current_steps"}
+    with pytest.raises(ValueError, match="no sinusoidal tests"):
+        model_data(DamperData(steps.reset_index(drop=True)), 1, ("sine", "current_steps"))
+
+
+def test_static_start_is_the_3_input_network_with_zero_feedback_weight(ident):
+    from mrcascade.identification.features import forward_features
+    from mrcascade.identification.forward import with_feedback_input
+
+    f = ident.data.frame
+    start = with_feedback_input(ident.static.network, forward_features(f)[ident.split.train])
+    np.testing.assert_allclose(start.predict(forward_features(f)), ident.static.network.predict(
+        forward_features(f, feedback=False)), rtol=1e-12, atol=1e-9)  # fmt: skip
+    assert ident.free_run_start == "static"
+    # the free-run LM only lowers the training loss from that start
+    err = forward_errors(ident).set_index(["network", "mode", "part"])
+    assert (
+        err.loc[("free-run trained", "free-run", "train"), "nrmse"]
+        < err.loc[("one-step trained", "free-run", "train"), "nrmse"]
+    )

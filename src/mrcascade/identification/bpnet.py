@@ -639,9 +639,26 @@ class TrainingResult:
             "wall_time_s": self.wall_time_s, "train_mse": self.train_mse, "val_mse": self.val_mse,
         }  # fmt: skip
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """:meth:`BPNetwork.save` of the network with this summary."""
-        return self.network.save(path, training=self.summary())
+    def save(self, path: str | os.PathLike, data: Mapping[str, Any] | None = None) -> Path:
+        """:meth:`BPNetwork.save` of the network with this summary and, if given, a description of the
+        training data under ``"data"`` (e.g. :func:`data_fingerprint`)."""
+        summary = self.summary()
+        if data is not None:
+            summary["data"] = dict(data)
+        return self.network.save(path, training=summary)
+
+
+def data_fingerprint(frame, source: str) -> dict[str, Any]:
+    """Where a network's training data came from and a SHA-256 of their values (pandas frame, column
+    names and float64 values in order), so that a model file can be traced to the data it was fitted on."""
+    h = hashlib.sha256()
+    for name in frame.columns:
+        h.update(str(name).encode())
+        col = frame[name]
+        h.update(np.ascontiguousarray(col.to_numpy(dtype=float)).tobytes() if col.dtype.kind in "fiub"
+                 else "\x1f".join(map(str, col.to_numpy())).encode())  # fmt: skip
+    return {"source": str(source), "rows": len(frame), "columns": [str(c) for c in frame.columns],
+            "sha256": h.hexdigest()}  # fmt: skip
 
 
 @dataclass(frozen=True)

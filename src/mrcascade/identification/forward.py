@@ -2,15 +2,18 @@
 
 The network of the paper (4 inputs, 12 tanh neurons, linear output) is
 trained by Levenberg-Marquardt one step ahead on the measured previous force,
-as the paper does, and then refined by Levenberg-Marquardt on the free-run
-residual of the training segments, since a network trained one step ahead
-drifts when fed its own output (ERRATA.md, E15).  Both networks are scored
-one step ahead and in free run on the training and test segments; the
-free-run test error is the one the model is judged by.
+as the paper does.  A network trained one step ahead drifts when fed its own
+output, so the network used downstream is trained by Levenberg-Marquardt on
+the free-run residual of the training segments, starting by default from the
+3-input network (no previous force; Fig. 6(a)) embedded with a zero
+previous-force weight (ERRATA.md, E15).  The networks are scored one step
+ahead and in free run on the training and test segments; the free-run test
+error is the one the model is judged by.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,28 +21,53 @@ import pandas as pd
 
 from ..data import DamperData
 from ..metrics import mse, nrmse
-from .bpnet import BPNetwork, LMSettings, TrainingResult, train_lm
+from .bpnet import BPNetwork, LMSettings, MinMaxScaler, TrainingResult, train_lm
 from .features import FORWARD_INPUTS, Split, contiguous_split, forward_features, free_run
 from .free_run_training import Trajectories, train_free_run
 
 
-def model_data(data: DamperData, decimate: int) -> DamperData:
-    """The sinusoidal tests of ``data`` at the model rate (every ``decimate``-th sample)."""
-    f = data.frame[data.frame["kind"] == "sine"]
-    if f.empty:
+def model_data(data: DamperData, decimate: int, kinds: Sequence[str] = ("sine",)) -> DamperData:
+    """The tests of ``data`` of the given kinds (measured files count as sinusoidal) at the model rate
+    (every ``decimate``-th sample)."""
+    wanted = set(kinds) | ({"measured"} if "sine" in kinds else set())
+    f = data.frame[data.frame["kind"].isin(sorted(wanted))]
+    if f.empty or ("sine" in kinds and not f["kind"].isin(("sine", "measured")).any()):
         raise ValueError(f"{data.source}: no sinusoidal tests to identify the model on")
     f = f.groupby("test_id", sort=False).nth(slice(None, None, int(decimate))).reset_index(drop=True)
-    return DamperData(f, f"{data.source}[sine, every {decimate}]")
+    return DamperData(f, f"{data.source}[{'+'.join(kinds)}, every {decimate}]")
+
+
+def at_sample_time(data: DamperData, sample_time_s: float) -> DamperData:
+    """Every test of ``data`` at the sample time ``sample_time_s`` [s], by keeping every n-th sample.
+
+    Raises ``ValueError`` naming the test when its sample time does not divide ``sample_time_s``.
+    """
+    parts = []
+    for test_id, g in data.frame.groupby("test_id", sort=False):
+        dt = float(np.median(np.diff(g["time_s"].to_numpy())))
+        n = round(sample_time_s / dt)
+        if n < 1 or abs(n * dt - sample_time_s) > 1e-6 * sample_time_s:
+            raise ValueError(f"{data.source}: test {test_id} is sampled every {dt:g} s, which does not divide "
+                             f"the model's sample time {sample_time_s:g} s")  # fmt: skip
+        parts.append(g.iloc[::n])
+    return DamperData(pd.concat(parts, ignore_index=True), f"{data.source}[every {sample_time_s:g} s]")
 
 
 @dataclass(frozen=True, eq=False)
 class ForwardIdentification:
-    """The two trained networks, the data and split they were trained on."""
+    """The trained networks, the data and split they were trained on.
+
+    ``one_step``: the paper's 4-input network, trained one step ahead; ``static``: the 3-input
+    network without the previous-force input (Fig. 6(a), and the default start of the free-run
+    training); ``free_run``: the 4-input network refined on the free-run residual, used downstream.
+    """
 
     data: DamperData
     split: Split
     one_step: TrainingResult
+    static: TrainingResult
     free_run: TrainingResult
+    free_run_start: str
 
     @property
     def network(self) -> BPNetwork:
@@ -47,20 +75,53 @@ class ForwardIdentification:
         return self.free_run.network
 
 
+FREE_RUN_STARTS = ("static", "one_step")
+
+
+def with_feedback_input(static: BPNetwork, X: np.ndarray) -> BPNetwork:
+    """The 4-input network that computes what the 3-input ``static`` network computes: zero weights on
+    the previous-force input, whose scaler is fitted on the 4-input training features ``X``."""
+    scaler = MinMaxScaler.fit(X, FORWARD_INPUTS)
+    if not (
+        np.allclose(scaler.lower[:3], static.input_scaler.lower)
+        and np.allclose(scaler.upper[:3], static.input_scaler.upper)
+    ):
+        raise ValueError("the static network was scaled on other data than X")
+    W1 = np.column_stack([static.W1, np.zeros(static.n_hidden)])
+    return BPNetwork(W1, static.b1, static.w2, static.b2, scaler, static.output_scaler, FORWARD_INPUTS,
+                     static.output_name)  # fmt: skip
+
+
 def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
-    """Train the forward network on ``data`` (``identification`` config block)."""
-    md = model_data(data, cfg["decimate"])
+    """Train the forward networks on ``data`` (``identification`` config block, see the class docstring).
+
+    The free-run Levenberg-Marquardt starts from the network named by ``forward.free_run_start``:
+    ``"static"`` (the 3-input network with a zero previous-force weight, whose free run is its
+    one-step output, ERRATA.md E15) or ``"one_step"`` (the paper's one-step network, which drifts in
+    free run and leads the refinement to a worse minimum).
+    """
+    md = model_data(data, cfg["decimate"], cfg.get("training_kinds", ("sine",)))
     split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"])
-    X, y = forward_features(md.frame), md.frame["force_N"].to_numpy()
+    y = md.frame["force_N"].to_numpy()
     fwd = cfg["forward"]
-    one = train_lm(
-        X[split.train], y[split.train], n_hidden=fwd["n_hidden"], seed=fwd["seed"],
-        settings=LMSettings.from_mapping(fwd["one_step"]), X_val=X[split.test], y_val=y[split.test],
-        input_names=FORWARD_INPUTS, output_name="force_N",
-    )  # fmt: skip
+    start_name = fwd.get("free_run_start", "static")
+    if start_name not in FREE_RUN_STARTS:
+        raise ValueError(f"identification.forward.free_run_start: {start_name!r} is not one of {FREE_RUN_STARTS}")
+    results = {}
+    for name, feedback in (("one_step", True), ("static", False)):
+        X = forward_features(md.frame, feedback=feedback)
+        results[name] = train_lm(
+            X[split.train], y[split.train], n_hidden=fwd["n_hidden"], seed=fwd["seed"],
+            settings=LMSettings.from_mapping(fwd["one_step"]), X_val=X[split.test], y_val=y[split.test],
+            input_names=FORWARD_INPUTS if feedback else FORWARD_INPUTS[:3], output_name="force_N",
+        )  # fmt: skip
+    if start_name == "static":
+        start = with_feedback_input(results["static"].network, forward_features(md.frame)[split.train])
+    else:
+        start = results["one_step"].network
     train_traj = Trajectories.from_frame(split.segments(md, "train"))
-    refined = train_free_run(one.network, train_traj, LMSettings.from_mapping(fwd["free_run"]))
-    return ForwardIdentification(md, split, one, refined)
+    refined = train_free_run(start, train_traj, LMSettings.from_mapping(fwd["free_run"]))
+    return ForwardIdentification(md, split, results["one_step"], results["static"], refined, start_name)
 
 
 def forward_errors(ident: ForwardIdentification) -> pd.DataFrame:
@@ -116,4 +177,33 @@ def predictions(ident: ForwardIdentification) -> pd.DataFrame:
         "displacement_m": f["displacement_m"].to_numpy(), "velocity_m_s": f["velocity_m_s"].to_numpy(),
         "force_N": f["force_N"].to_numpy(), "one_step_N": net.predict(forward_features(f)),
         "free_run_N": free_run(net, f),
+    })  # fmt: skip
+
+
+def ablation_errors(ident: ForwardIdentification) -> pd.DataFrame:
+    """Errors of the 3-input network on the training and test segments (columns of :func:`forward_errors`)."""
+    X = forward_features(ident.data.frame, feedback=False)
+    y = ident.data.frame["force_N"].to_numpy()
+    net = ident.static.network
+    lo, hi = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
+    rows = []
+    for part, mask in (("train", ident.split.train), ("test", ident.split.test)):
+        pred = net.predict(X[mask])
+        rows.append({
+            "network": "3 inputs (no previous force)", "mode": "static (no feedback)", "part": part,
+            "normalised_mse": mse(pred, y[mask]) / (hi - lo) ** 2, "mse_kN2": mse(pred, y[mask]) * 1e-6,
+            "nrmse": nrmse(pred, y[mask]),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def ablation_predictions(ident: ForwardIdentification) -> pd.DataFrame:
+    """Measured force and the 3-input network's force [N] on every whole test."""
+    f = ident.data.frame
+    return pd.DataFrame({
+        "test_id": f["test_id"].to_numpy(), "frequency_Hz": f["frequency_Hz"].to_numpy(),
+        "current_A": f["current_level_A"].to_numpy(), "time_s": f["time_s"].to_numpy(),
+        "displacement_m": f["displacement_m"].to_numpy(), "velocity_m_s": f["velocity_m_s"].to_numpy(),
+        "force_N": f["force_N"].to_numpy(),
+        "static_N": ident.static.network.predict(forward_features(f, feedback=False)),
     })  # fmt: skip
