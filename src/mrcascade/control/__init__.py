@@ -1,0 +1,1 @@
+"""Force-tracking control of the MR damper: the triple-step law of Section 3.2."""
