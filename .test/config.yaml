@@ -1,7 +1,7 @@
 # Reduced configuration for the test suite: the whole DAG in well under two
 # minutes.  Merged over config/config.yaml (only the keys below change).
 measured:
-  pattern: "*1A.txt"          # the 1 A files only (4 calibration files, 1 validation file)
+  pattern: "*Hz[01]A.txt"     # the 0 A and 1 A files only (8 calibration files, 2 validation files)
 calibration:
   max_duration_s: 4.0
   max_nfev: 2
@@ -20,6 +20,13 @@ identification:
   forward:
     free_run:
       max_epochs: 3
+  inverse:
+    free_run:
+      max_epochs: 3
+  hidden_study:
+    sizes: [3, 12]
+    free_run:
+      max_epochs: 2
 characteristics:
   cycles: 1
 figures:

@@ -123,22 +123,55 @@ figures:
   fig02_frequency_Hz: 0.38
   fig05_currents_A: [0.2, 0.6, 1.0]   # Fig. 5: forward network against data, free run
   fig05_frequency_Hz: 0.38
+  fig06_frequency_Hz: 0.38            # Fig. 6: modelling error without/with the previous-force input
+  fig06_current_A: 1.0
+  fig09_test: sine_f0.38Hz_i1.00A     # Fig. 9: the held-out segments of this test's stroke
 
 identification:
-  # Hammerstein model, Sections 2.2-2.3 (stage 2; the forward static network so far).
+  # Hammerstein model, Sections 2.2-3.1 (stage 2).
   data: room                 # data set the models are identified on (its sinusoidal tests)
   decimate: 5                # model rate = DAQ rate / decimate: 200 Hz (ERRATA.md, E14)
+  training_kinds: [sine]     # tests the forward network is trained on: sine (the paper), optionally current_steps (E20)
   train_fraction: 0.75       # share of each contiguous block used for training (paper: 75 %)
-  split_blocks: 4            # contiguous blocks per test for the train/test split
+  split_blocks: 5            # contiguous blocks per test for the train/test split: not a divisor of the
+                             # 4 stroke cycles (ramp + 3), so the test segments cover every phase (E15)
   forward:
     n_hidden: 12             # hidden tanh neurons q (paper: 12)
     seed: 1                  # seed of the initial weights
     one_step:                # series-parallel LM (measured previous force), trainlm defaults
       max_epochs: 200
       max_fail: 6            # validation checks without improvement before stopping
-    free_run:                # output-error LM continued from the one-step network (ERRATA.md, E15)
+    free_run_start: static   # start of the free-run LM: static (3-input network, zero feedback weight) or one_step
+    free_run:                # output-error LM on the free-run residual (ERRATA.md, E15)
       max_epochs: 80
       max_fail: 1000000      # no early stop: the free-run loss is judged on the test blocks afterwards
+  hidden_study:              # the paper's trial of q = sqrt(m + g) + a (Section 2.2), same data and seed
+    sizes: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+    free_run:                # free-run LM budget of each trial (one-step settings as forward.one_step)
+      max_epochs: 80
+      max_fail: 1000000
+  linear_block:              # G(s) from the current-step tests (ERRATA.md, E16)
+    settle_s: 0.03           # settled: at least this long after a current command change [s]
+    reversal_skip_s: 0.05    # each constant-speed leg is used from this long after its start [s]
+    speed_fraction: 0.9      # constant-speed leg: |v| above this fraction of the median speed [-]
+    degree: 3                # static map: polynomial degree in the coil current (plus a displacement term)
+    orders: [1, 2, 3]        # ARX orders of the trial
+  inverse:                   # inverse network (Section 3.1), trained on the forward network (ERRATA.md, E19)
+    n_hidden: 12             # hidden tanh neurons
+    seed: 2                  # seed of the initial weights
+    profile_seed: 3          # seed of the random current profiles (training and test streams)
+    levels_A: [0.0, 1.0]     # current range of the profiles, also the admissible (clipping) range [A]
+    hold_s: [0.02, 0.1]      # each current level is held for a time drawn from this range [s]
+    one_step:
+      max_epochs: 200
+      max_fail: 6
+    free_run:                # free-run LM continued from the one-step network
+      max_epochs: 100
+      max_fail: 1000000
+  measured:                  # the same forward network trained on the measured calibration files
+    sample_time_s: 0.005     # every file is brought to the model rate, 200 Hz (E14), by keeping every n-th sample [s]
+  validation:                # Hammerstein validation (Section 2.3, Fig. 7)
+    peak_speed_m_s: 0.131    # the tests at this peak piston speed, all currents [m/s]
 
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.
@@ -148,3 +181,7 @@ recordings:
     "Velocity (m/s)": [velocity_m_s, velocity_true_m_s]
     "Current (A)": [current_cmd_A, current_eff_A]
     "Temperature (degC)": [temperature_C]
+  identification_views:      # views of the identification recordings (channels absent from a file are skipped)
+    "Force (N)": [force_N, one_step_N, free_run_N, static_N, hammerstein_N, desired_N]
+    "Current (A)": [current_A, current_true_A, current_cmd_A]
+    "Piston": [displacement_m, velocity_m_s]

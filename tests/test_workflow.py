@@ -88,6 +88,31 @@ EXPECTED = [
     "results/identification/forward_predictions.parquet",
     "paper_figs/fig05.pdf",
     "paper_figs/fig05.png",
+    "results/tables/forward_ablation.csv",
+    "results/tables/hidden_layer_study.csv",
+    "results/figures/hidden_layer_study.png",
+    "paper_figs/fig06.pdf",
+    "paper_figs/fig06.png",
+    "results/models/linear_block.json",
+    "results/tables/linear_block.csv",
+    "results/tables/linear_block.md",
+    "results/tables/linear_block_orders.csv",
+    "results/tables/hammerstein_validation.csv",
+    "paper_figs/fig07.pdf",
+    "paper_figs/fig07.png",
+    "results/models/measured_forward.npz",
+    "results/tables/measured_forward_model.csv",
+    "results/recordings/identification_forward.rrd",
+    "results/recordings/identification_ablation.rrd",
+    "results/recordings/identification_hammerstein.rrd",
+    "results/recordings/identification_inverse.rrd",
+    "results/models/inverse.npz",
+    "results/models/inverse.json",
+    "results/tables/inverse_model.csv",
+    "results/tables/inverse_tracking.csv",
+    "results/tables/inverse_tracking.md",
+    "paper_figs/fig09.pdf",
+    "paper_figs/fig09.png",
 ]
 
 
@@ -138,9 +163,18 @@ def test_recording_holds_the_data_file_values(run):
 def test_tables_have_the_promised_columns(run):
     cal = pd.read_csv(run / "results/tables/testbed_calibration.csv")
     assert list(cal.columns[:5]) == ["file", "amplitude_mm", "frequency_Hz", "current_A", "nrmse"]
-    assert len(cal) == 4 and cal["nrmse"].between(0, 1).all()
+    assert len(cal) == 8 and cal["nrmse"].between(0, 1).all()
     val = pd.read_csv(run / "results/tables/measured_validation.csv")
     assert list(val.columns[:1]) == ["file"] and {"current_A", "nrmse_testbed"} <= set(val.columns)
+    assert val[["nrmse_hammerstein_one_step", "nrmse_hammerstein_free_run"]].notna().all().all()
+    lin = pd.read_csv(run / "results/tables/linear_block.csv")
+    assert lin["model"].tolist()[:2] == ["paper, Eq. (1)", "testbed (true)"]
+    np.testing.assert_allclose(lin.loc[0, ["numerator", "den_s1", "den_s0"]].astype(float), [579800, 671.5, 579900])
+    ham = pd.read_csv(run / "results/tables/hammerstein_validation.csv")
+    assert sorted(ham["current_A"]) == [0.0, 0.5, 1.0]
+    assert (ham["paper_max_error_kN"] == 0.05).all()
+    study = pd.read_csv(run / "results/tables/hidden_layer_study.csv")
+    assert study["n_hidden"].tolist() == [3, 12]
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
@@ -194,9 +228,40 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
     assert snapshot(run / "results") == before
 
 
-def test_changing_a_figure_setting_reruns_only_that_figure(run, tmp_path):
-    override = tmp_path / "fig.yaml"
-    override.write_text("figures:\n  fig02_currents_A: [0.0, 1.0]\n")
-    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(override), "-n", "--quiet", "rules")
-    jobs = {m[1] for m in re.finditer(r"^(\w+)\s+\d+$", proc.stdout, re.MULTILINE)} - {"total"}
-    assert jobs <= {"fig02", "all"} and "fig02" in jobs, proc.stdout
+@pytest.mark.parametrize(
+    ("override", "allowed", "required"),
+    [
+        ("figures:\n  fig02_currents_A: [0.0, 1.0]\n", {"fig02"}, {"fig02"}),
+        (
+            "identification:\n  linear_block:\n    settle_s: 0.04\n",
+            {"identify_linear_block", "hammerstein_validation", "fig07", "record_identification", "validate_measured"},
+            {"identify_linear_block"},
+        ),
+        (
+            "identification:\n  forward:\n    one_step:\n      max_epochs: 150\n",
+            {
+                "train_forward_model",
+                "train_measured_forward",
+                "hidden_layer_trial",
+                "hidden_layer_study",
+                "fig_hidden_layer",
+                "fig05",
+                "fig06",
+                "hammerstein_validation",
+                "fig07",
+                "record_identification",
+                "validate_measured",
+                "train_inverse_model",
+                "fig09",
+            },
+            {"train_forward_model", "train_measured_forward", "hidden_layer_trial"},
+        ),
+    ],
+    ids=["figure", "linear-block", "forward-training"],
+)
+def test_a_changed_setting_reruns_only_what_it_touches(run, tmp_path, override, allowed, required):
+    path = tmp_path / "override.yaml"
+    path.write_text(override)
+    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(path), "-n", "--quiet", "rules")
+    jobs = {m[1] for m in re.finditer(r"^(\w+)\s+\d+$", proc.stdout, re.MULTILINE)} - {"total", "all"}
+    assert required <= jobs <= allowed, proc.stdout

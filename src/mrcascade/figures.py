@@ -117,3 +117,90 @@ def fig05(pred: pd.DataFrame, frequency_Hz: float, currents_A: Sequence[float], 
         fontsize="medium",
     )
     save(fig, paths)
+
+
+def hidden_layer_study(study: pd.DataFrame, paths: Sequence[str]) -> None:
+    """Test NRMSE against the number of hidden neurons q, one step ahead and in free run."""
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), layout="constrained")
+    q = study["n_hidden"]
+    ax.plot(q, study["nrmse_one_step_trained_one_step"] * 100, "o-", label="one-step trained, one step ahead")
+    ax.plot(q, study["nrmse_one_step_trained_free_run"] * 100, "s:", label="one-step trained, free run")
+    ax.plot(q, study["nrmse_free_run_trained_free_run"] * 100, "^-", label="free-run trained, free run")
+    ax.set(xlabel="Hidden neurons q", ylabel="Test NRMSE / %", yscale="log", xticks=list(q),
+           title="Forward network: test error against q")  # fmt: skip
+    ax.legend(fontsize="small")
+    save(fig, paths)
+
+
+def fig06(ablation: pd.DataFrame, forward: pd.DataFrame, frequency_Hz: float, current_A: float,
+          paths: Sequence[str]) -> None:  # fmt: skip
+    """Fig. 6: modelling error (a) without and (b) with the previous-force input, one test, last cycle.
+
+    (a) is the 3-input network (no feedback: its output is its free run); (b) the
+    4-input network in free run (its own previous output fed back).
+    """
+
+    def pick(df):
+        t = df[np.isclose(df["frequency_Hz"], frequency_Hz) & np.isclose(df["current_A"], current_A)]
+        if t.empty:
+            raise ValueError(f"no predictions at {frequency_Hz} Hz and {current_A} A")
+        return last_cycle(t, frequency_Hz)
+
+    a, b = pick(ablation), pick(forward)
+    fig, axes = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True, sharey=True, layout="constrained")
+    for ax, cyc, col, title in ((axes[0], a, "static_N", "(a) Without the damping force at the previous sample"),
+                                (axes[1], b, "free_run_N", "(b) With the damping force at the previous sample, "
+                                 "free run")):  # fmt: skip
+        t = cyc["time_s"] - cyc["time_s"].iloc[0]
+        err = (cyc[col] - cyc["force_N"]) * 1e-3
+        ax.plot(t, err, color="C3", lw=1.0)
+        ax.set(ylabel="Modelling error / kN", title=title)
+        ax.text(0.99, 0.95, f"RMS {np.sqrt(np.mean(err**2)):.3f} kN, max {np.max(np.abs(err)):.3f} kN",
+                transform=ax.transAxes, ha="right", va="top", fontsize="small")  # fmt: skip
+    axes[1].set_xlabel("Time in the last cycle / s")
+    fig.suptitle(f"Forward network error, {frequency_Hz:g} Hz, {current_A:g} A", fontsize="medium")
+    save(fig, paths)
+
+
+def fig07(pred: pd.DataFrame, paths: Sequence[str]) -> None:
+    """Fig. 7: Hammerstein model (free run) against the testbed force at every current, and the error."""
+    fig, (ax_f, ax_e) = plt.subplots(2, 1, figsize=(8.0, 5.6), sharex=True, layout="constrained")
+    for k, (_, test) in enumerate(pred.groupby("test_id", sort=False)):
+        t = test["time_s"]
+        ax_f.plot(t, test["force_N"] * 1e-3, color="C3", lw=1.0, label="testbed" if k == 0 else None)
+        ax_f.plot(t, test["hammerstein_N"] * 1e-3, color="C0", lw=1.0, ls=":",
+                  label="Hammerstein model, free run" if k == 0 else None)  # fmt: skip
+        ax_e.plot(t, (test["hammerstein_N"] - test["force_N"]) * 1e-3, lw=0.8)
+    currents = sorted(pred["current_level_A"].unique())
+    ax_f.set(ylabel="Damping force / kN",
+             title=f"(a) Damping force, {len(currents)} currents {currents[0]:g}-{currents[-1]:g} A")  # fmt: skip
+    fig.legend(*ax_f.get_legend_handles_labels(), loc="outside upper center", ncols=2, fontsize="small")
+    ax_e.set(xlabel="Time / s", ylabel="Error / kN", title="(b) Model error (one line per current)")
+    save(fig, paths)
+
+
+def fig09(pred: pd.DataFrame, test_id: str, paths: Sequence[str]) -> None:
+    """Fig. 9: forward network in series with the inverse network tracking a desired force.
+
+    The held-out segments of one test (``{test_id}/b{block}``), each at its own time.
+    """
+    sel = pred[pred["test_id"].str.startswith(f"{test_id}/")]
+    if sel.empty:
+        raise ValueError(f"no tracking segments of test {test_id!r}")
+    fig, (ax_f, ax_e, ax_i) = plt.subplots(3, 1, figsize=(8.0, 7.0), sharex=True, layout="constrained")
+    for k, (_, seg) in enumerate(sel.groupby("test_id", sort=False)):
+        t = seg["time_s"]
+        ax_f.plot(t, seg["desired_N"] * 1e-3, color="C3", lw=1.0, label="desired" if k == 0 else None)
+        ax_f.plot(t, seg["force_N"] * 1e-3, color="C0", lw=1.0, ls=":",
+                  label="model with inverse compensation" if k == 0 else None)  # fmt: skip
+        ax_e.plot(t, (seg["force_N"] - seg["desired_N"]) * 1e-3, color="C3", lw=0.8)
+        ax_i.plot(
+            t, seg["current_true_A"], color="0.4", lw=1.0, label="current behind the desired force" if k == 0 else None
+        )
+        ax_i.plot(t, seg["current_A"], color="C0", lw=1.0, ls=":", label="inverse network" if k == 0 else None)
+    ax_f.set(ylabel="Damping force / kN", title=f"(a) Force tracking, held-out segments of {test_id}")
+    ax_f.legend(fontsize="small", loc="upper right")
+    ax_e.set(ylabel="Error / kN", title="(b) Tracking error")
+    ax_i.set(xlabel="Time / s", ylabel="Current / A", title="(c) Current")
+    ax_i.legend(fontsize="small", loc="upper right")
+    save(fig, paths)

@@ -102,17 +102,55 @@ def record(data_path: str, views: dict, out: str) -> None:
     write_recording(data.frame, out, application_id=f"mrcascade-{Path(out).stem}", views=views)
 
 
-def validate_measured(testbed_path: str, files: list[str], calibration_files: list[str], csv: str, md: str):
-    """Free-run NRMSE of the calibrated testbed on every file of the validation folder."""
+def validate_measured(
+    testbed_path: str, files: list[str], calibration_files: list[str], csv: str, md: str,
+    forward_path: str | None = None, linear_path: str | None = None, sample_time_s: float = 0.005,
+) -> None:  # fmt: skip
+    """Free-run NRMSE of the calibrated testbed on every file of the validation folder, and with
+    ``forward_path`` (a forward network trained on the measured calibration files) and
+    ``linear_path`` the one-step and free-run NRMSE of the Hammerstein model on the same files."""
     testbed = Testbed.load(testbed_path)
     data = read_measured_files(files)
     table = tables.measured_validation(testbed, data, calibration_files)
     held_out = table[~table["in_calibration"]]
     notes = (
         f"{len(table)} files; {len(held_out)} not used by the calibration. "
-        f"Median NRMSE {table['nrmse_testbed'].median():.2%}, worst {table['nrmse_testbed'].max():.2%}."
+        f"Testbed: median NRMSE {table['nrmse_testbed'].median():.2%}, worst {table['nrmse_testbed'].max():.2%}."
     )
-    tables.write_table(table, csv, md, "Testbed against measured validation data", notes)
+    if forward_path is not None:
+        from .identification.bpnet import BPNetwork
+        from .identification.forward import at_sample_time, model_data
+        from .identification.hammerstein import HammersteinModel, load_linear_block
+
+        frame = model_data(at_sample_time(data, sample_time_s), 1).frame
+        model = HammersteinModel(BPNetwork.load(forward_path), load_linear_block(linear_path))
+        errs = tables.hammerstein_nrmse(model, frame)
+        table = table.merge(errs, on="file", how="left", validate="one_to_one")
+        notes += (f" Hammerstein model trained on the measured calibration files: free-run median NRMSE "
+                  f"{table['nrmse_hammerstein_free_run'].median():.2%}, "
+                  f"worst {table['nrmse_hammerstein_free_run'].max():.2%}.")  # fmt: skip
+    tables.write_table(table, csv, md, "Testbed and Hammerstein model against measured validation data", notes)
+
+
+def train_measured_forward(files: list[str], cfg: dict, model_out: str, errors_csv: str, errors_md: str) -> None:
+    """Train the forward network on measured damper files with the same code as on the testbed, every file
+    brought to the sample time ``cfg["sample_time_s"]`` first."""
+    from .identification.bpnet import data_fingerprint
+    from .identification.forward import at_sample_time, forward_errors, identify_forward
+
+    data = at_sample_time(read_measured_files(files), cfg["sample_time_s"])
+    cfg = {**cfg, "decimate": 1}
+    ident = identify_forward(data, cfg)
+    ident.free_run.save(model_out, data_fingerprint(ident.data.frame, ident.data.source))
+    errors = forward_errors(ident)
+    test_free = errors[(errors["network"] == "free-run trained") & (errors["mode"] == "free-run")
+                       & (errors["part"] == "test")]  # fmt: skip
+    tables.write_table(
+        errors, errors_csv, errors_md, "Forward network trained on the measured damper: one-step and free-run errors",
+        f"{len(ident.data.test_ids)} measured files, each at {1 / cfg['sample_time_s']:g} Hz; contiguous "
+        f"{cfg['train_fraction']:.0%}/{1 - cfg['train_fraction']:.0%} split in {cfg['split_blocks']} blocks per "
+        f"file. Free-run test NRMSE {float(test_free['nrmse'].iloc[0]):.2%}.",
+    )  # fmt: skip
 
 
 def table1(data_path: str, reference_path: str, ramp_cycles: float, csv: str, md: str) -> None:
@@ -145,17 +183,27 @@ def calibration_fit_figure(fit_path: str, table_path: str, paths: list[str]) -> 
 
 
 def train_forward_model(
-    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str, predictions_out: str
-) -> None:
-    """Train the forward static network (one-step, then free-run LM); write it and its error tables."""
+    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str, predictions_out: str,
+    ablation_csv: str, ablation_md: str, ablation_predictions_out: str,
+) -> None:  # fmt: skip
+    """Train the forward networks (one-step, 3-input, free-run LM); write the model used downstream, its error
+    tables, and the 3-input network's (Fig. 6(a)) errors and predictions."""
     # Imported here: torch takes seconds to import, and the other rules' jobs do not need it.
-    from .identification.forward import forward_errors, free_run_by_test, identify_forward, predictions
+    from .identification.bpnet import data_fingerprint
+    from .identification.forward import (
+        ablation_errors,
+        ablation_predictions,
+        forward_errors,
+        free_run_by_test,
+        identify_forward,
+        predictions,
+    )  # fmt: skip
 
     ident = identify_forward(read_parquet(data_path), cfg)
-    for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
+    for label, r in (("one-step", ident.one_step), ("3-input", ident.static), ("free-run", ident.free_run)):
         log.info("%s LM: %d epochs, %.1f s, stop: %s, train %.3g, val %s",
                  label, r.epochs, r.wall_time_s, r.stop_reason, r.train_mse, r.val_mse)  # fmt: skip
-    ident.free_run.save(model_out)
+    ident.free_run.save(model_out, data_fingerprint(ident.data.frame, ident.data.source))
     errors = forward_errors(ident)
     test_free = errors[(errors["network"] == "free-run trained") & (errors["mode"] == "free-run")
                        & (errors["part"] == "test")]  # fmt: skip
@@ -164,13 +212,190 @@ def train_forward_model(
         f"{len(ident.data.test_ids)} sinusoidal tests at {1000 / cfg['decimate']:g} Hz (DAQ 1 kHz / "
         f"{cfg['decimate']}); contiguous {cfg['train_fraction']:.0%}/{1 - cfg['train_fraction']:.0%} split in "
         f"{cfg['split_blocks']} blocks per test. Free run: each segment from its first measured force, then the "
-        f"network's own output. The model is judged by the free-run test error "
+        f"network's own output. The free-run training starts from the {ident.free_run_start.replace('_', '-')} "
+        f"network (ERRATA.md, E15). The model is judged by the free-run test error "
         f"(NRMSE {float(test_free['nrmse'].iloc[0]):.2%}).",
     )  # fmt: skip
     tables.write_table(free_run_by_test(ident), by_test_csv)
     with atomic_write(predictions_out) as tmp:
         predictions(ident).to_parquet(tmp, index=False)
+    tables.write_table(
+        ablation_errors(ident), ablation_csv, ablation_md, "Forward network without the previous-force input",
+        "Same data, split and one-step training as the 4-input network (results/tables/forward_model.csv); "
+        "without feedback the one-step output is also the free-run output.",
+    )  # fmt: skip
+    with atomic_write(ablation_predictions_out) as tmp:
+        ablation_predictions(ident).to_parquet(tmp, index=False)
 
 
 def fig05(predictions_path: str, frequency_Hz: float, currents_A: list[float], paths: list[str]) -> None:
     figures.fig05(pd.read_parquet(predictions_path), frequency_Hz, currents_A, paths)
+
+
+def identify_linear_block(
+    data_path: str, testbed_path: str, reference_path: str, cfg: dict,
+    model_out: str, csv: str, md: str, orders_csv: str, orders_md: str,
+) -> None:  # fmt: skip
+    """Identify G(s) from the current-step tests; write it and the comparison and order-trial tables."""
+    from .identification.hammerstein import save_linear_block
+    from .identification.linear_block import QuasiStaticSettings
+    from .identification.linear_block import identify_linear_block as identify
+
+    frame = read_parquet(data_path).frame
+    steps = frame[frame["kind"] == "current_steps"]
+    if steps.empty:
+        raise ValueError(f"{data_path}: no current-step tests to identify the linear block on")
+    ident = identify(steps, QuasiStaticSettings.from_mapping(cfg), tuple(cfg["orders"]))
+    truth = Testbed.load(testbed_path).force_dynamics
+    log.info("linear block: %s from %d legs; static-map RMS %s", ident.model, len(ident.records.records),
+             ident.records.map_rms_N)  # fmt: skip
+    save_linear_block(ident.model, model_out, {
+        "identified_from": str(data_path), "legs": len(ident.records.records),
+        "static_map_rms_N": ident.records.map_rms_N, "settings": dict(cfg),
+        "arx_order_2": {"a": ident.arx.a.tolist(), "b": ident.arx.b.tolist(), "dt_s": ident.arx.dt},
+    })  # fmt: skip
+    table = tables.linear_block(ident, truth, tables.read_reference_values(reference_path))
+    used = table.iloc[-1]
+    tables.write_table(
+        table, csv, md, "Linear dynamic block G(s) = numerator / (s^2 + den_s1 s + den_s0)",
+        f"Identified on {len(ident.records.records)} constant-speed legs of the current-step tests (static block's "
+        "output reconstructed from the settled force, ERRATA.md E16). Used downstream: the output-error model, "
+        f"wn {used['wn_rel_error_vs_testbed']:+.2%} and zeta {used['zeta_rel_error_vs_testbed']:+.2%} from the "
+        "testbed's true values. State-space form (2): x1' = x2, x2' = ss_a x1 + ss_b x2 + u, y = ss_c x1.",
+    )  # fmt: skip
+    tables.write_table(
+        tables.linear_block_orders(ident), orders_csv, orders_md, "Linear block: ARX order trial",
+        "ARX models fitted on alternate legs, errors on the other legs. AIC on the training one-step residuals. "
+        f"The trial prefers order {ident.preferred_order} (smallest free-run error); order 2 is used.",
+    )  # fmt: skip
+
+
+def hammerstein_validation(
+    data_path: str, forward_path: str, linear_path: str, reference_path: str, cfg: dict,
+    csv: str, md: str, predictions_out: str,
+) -> None:  # fmt: skip
+    """Free run of the composed model on the tests at the validation peak speed (Section 2.3, Fig. 7)."""
+    from .identification.bpnet import BPNetwork
+    from .identification.forward import model_data
+    from .identification.hammerstein import HammersteinModel, load_linear_block, peak_speed_tests, validation_errors
+
+    frame = peak_speed_tests(model_data(read_parquet(data_path), cfg["decimate"]).frame,
+                             cfg["validation"]["peak_speed_m_s"])  # fmt: skip
+    model = HammersteinModel(BPNetwork.load(forward_path), load_linear_block(linear_path))
+    resp = model.simulate(frame)
+    errors = validation_errors(frame, resp)
+    ref = tables.read_reference_values(reference_path)
+    errors["paper_max_error_kN"] = tables.reference(ref, "fig7_max_error")
+    errors["paper_mse_kN2"] = tables.reference(ref, "fig7_mse")
+    worst = errors[errors["current_A"] >= 0.2 - 1e-9]["nrmse"].max()
+    tables.write_table(
+        errors, csv, md, "Hammerstein model against the testbed, free run (Section 2.3, Fig. 7)",
+        f"Tests at {cfg['validation']['peak_speed_m_s']} m/s peak speed, whole tests at the model rate "
+        f"{1000 / cfg['decimate']:g} Hz, each from its first measured force. nrmse_static: the static block alone. "
+        f"Largest NRMSE from 0.2 A up: {worst:.2%}.",
+    )  # fmt: skip
+    out = frame[["test_id", "current_level_A", "time_s", "displacement_m", "velocity_m_s", "force_N"]].copy()
+    out["static_N"], out["hammerstein_N"] = resp.static_N, resp.force_N
+    with atomic_write(predictions_out) as tmp:
+        out.to_parquet(tmp, index=False)
+
+
+def hidden_layer_trial(data_path: str, cfg: dict, free_run_settings: dict, n_hidden: int, out: str) -> None:
+    """Train the forward network with ``n_hidden`` neurons (the paper's trial of q); write its errors."""
+    from .identification.forward import forward_errors, identify_forward
+
+    trial_cfg = {**cfg, "forward": {**cfg["forward"], "n_hidden": int(n_hidden), "free_run": free_run_settings}}
+    ident = identify_forward(read_parquet(data_path), trial_cfg)
+    errors = forward_errors(ident)
+    errors.insert(0, "n_hidden", int(n_hidden))
+    # wall times go to the log only: tables must be identical from run to run
+    log.info("q = %d: one-step %.1f s, 3-input %.1f s, free-run %.1f s", n_hidden, ident.one_step.wall_time_s,
+             ident.static.wall_time_s, ident.free_run.wall_time_s)  # fmt: skip
+    tables.write_table(errors, out)
+
+
+def hidden_layer_study(trial_paths: list[str], csv: str, md: str) -> None:
+    """One row per hidden-layer size: one-step and free-run test errors of both networks."""
+    trials = pd.concat([pd.read_csv(p) for p in trial_paths], ignore_index=True)
+    test = trials[trials["part"] == "test"]
+    wide = test.pivot_table(index="n_hidden", columns=["network", "mode"], values="nrmse")
+    wide.columns = [f"nrmse_{'free_run_trained' if n.startswith('free') else 'one_step_trained'}_{m.replace('-', '_')}"
+                    for n, m in wide.columns]  # fmt: skip
+    nmse = test[(test["network"] == "one-step trained") & (test["mode"] == "one-step")].set_index("n_hidden")
+    wide["normalised_mse_one_step"] = nmse["normalised_mse"]
+    wide = wide.reset_index().sort_values("n_hidden")
+    best = int(wide.loc[wide["nrmse_free_run_trained_free_run"].idxmin(), "n_hidden"])
+    tables.write_table(
+        wide, csv, md, "Hidden-layer study: test errors against the number of hidden neurons q",
+        "Test segments; one-step: the measured previous force as input; free run: the network's own output. "
+        f"Smallest free-run test NRMSE (free-run-trained network) at q = {best}.",
+    )  # fmt: skip
+
+
+def fig_hidden_layer(study_path: str, paths: list[str]) -> None:
+    figures.hidden_layer_study(pd.read_csv(study_path), paths)
+
+
+def fig06(ablation_path: str, forward_path: str, frequency_Hz: float, current_A: float, paths: list[str]) -> None:
+    figures.fig06(pd.read_parquet(ablation_path), pd.read_parquet(forward_path), frequency_Hz, current_A, paths)
+
+
+def fig07(predictions_path: str, paths: list[str]) -> None:
+    figures.fig07(pd.read_parquet(predictions_path), paths)
+
+
+def record_predictions(path: str, views: dict, out: str) -> None:
+    """Write a predictions file (long format, one row per sample) to a rerun recording."""
+    frame = pd.read_parquet(path)
+    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
+    present = {title: cols for title, cols in present.items() if cols}  # views list every model's channels
+    write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
+
+
+def train_inverse_model(
+    data_path: str, forward_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str,
+    tracking_csv: str, tracking_md: str, predictions_out: str,
+) -> None:  # fmt: skip
+    """Train the inverse network on the forward network (Section 3.1) and track a desired force with the two
+    in series (Fig. 9); write the model, the current-error and force-tracking tables and the time series."""
+    from .identification.bpnet import BPNetwork, data_fingerprint
+    from .identification.features import contiguous_split
+    from .identification.forward import model_data
+    from .identification.inverse import identification_errors, identify_inverse, track_force, tracking_errors
+
+    inv_cfg = cfg["inverse"]
+    md = model_data(read_parquet(data_path), cfg["decimate"])
+    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"])
+    forward = BPNetwork.load(forward_path)
+    ident = identify_inverse(forward, split.segments(md, "train"), split.segments(md, "test"), inv_cfg,
+                             profile_seed=inv_cfg["profile_seed"])  # fmt: skip
+    for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
+        log.info("inverse %s LM: %d epochs, %.1f s, stop: %s", label, r.epochs, r.wall_time_s, r.stop_reason)
+    ident.free_run.save(model_out, data_fingerprint(ident.train.frame(), f"{data_path} through {forward_path}"))
+    errors = identification_errors(ident)
+    tables.write_table(
+        errors, errors_csv, errors_md, "Inverse network: current error",
+        "Inputs: displacement, velocity, force at this sample, current at the previous sample; output: current. "
+        "Trained on the forward network driven by random current steps (ERRATA.md, E19); test: held-out segments "
+        "with a fresh current profile. Free run: the network's previous output, clipped to "
+        f"{list(inv_cfg['levels_A'])} A, fed back.",
+    )  # fmt: skip
+    desired = ident.test.frame()
+    track = track_force(forward, ident.network, desired, desired["force_N"].to_numpy(), ident.current_range_A)
+    tracking = tracking_errors(track)
+    tables.write_table(tracking, tracking_csv)
+    overall = tracking[tracking["test_id"] == "all"]
+    with atomic_write(tracking_md) as tmp:
+        tmp.write_text(tables.to_markdown(
+            overall, "Forward network in series with the inverse network: force tracking (Fig. 9)",
+            f"Desired force: the forward network's force under a random current profile, on {len(tracking) - 1} "
+            "held-out segments; all samples together (per segment in the CSV).",
+        ))  # fmt: skip
+    out = track.frame()
+    out["current_true_A"] = desired["current_cmd_A"].to_numpy()
+    with atomic_write(predictions_out) as tmp:
+        out.to_parquet(tmp, index=False)
+
+
+def fig09(predictions_path: str, test_id: str, paths: list[str]) -> None:
+    figures.fig09(pd.read_parquet(predictions_path), test_id, paths)

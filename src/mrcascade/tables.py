@@ -193,3 +193,66 @@ def testbed_characteristics(
          reference(ref, "lit_force_drop_125C"), "Kariganaur, Kumar, Arun 2022: about 66 %"),
     ]  # fmt: skip
     return pd.DataFrame(rows, columns=["quantity", "condition", "unit", "ours", "reference", "reference_source"])
+
+
+def linear_block(ident, truth, ref: pd.DataFrame) -> pd.DataFrame:
+    """The identified linear block beside the paper's G(s) and the testbed's true force dynamics.
+
+    ``ident`` is a :class:`~mrcascade.identification.linear_block.LinearBlockIdentification`,
+    ``truth`` the testbed's :class:`~mrcascade.testbed.params.ForceDynamicsParams`.  Columns:
+    ``numerator`` [1/s^2], ``den_s1`` [1/s], ``den_s0`` [1/s^2] of ``num / (s^2 + den_s1 s + den_s0)``;
+    ``natural_frequency_rad_s``, ``damping_ratio``, ``dc_gain``; the paper's state-space form (2)
+    built with python-control, ``x1' = x2, x2' = ss_a x1 + ss_b x2 + u, y = ss_c x1``; and the
+    relative errors of ``wn`` and ``zeta`` against the testbed's true values.
+    """
+    from .identification.linear_block import SecondOrder
+
+    num, s1, s0 = (reference(ref, k) for k in ("eq1_numerator", "eq1_den_s1", "eq1_den_s0"))
+    paper = SecondOrder(math.sqrt(s0), s1 / (2 * math.sqrt(s0)), num / s0)
+    models = [
+        ("paper, Eq. (1)", paper),
+        ("testbed (true)", SecondOrder(truth.natural_frequency_rad_s, truth.damping_ratio, truth.dc_gain)),
+        ("ARX order 2, ZOH inverse", ident.arx_second_order),
+        ("output error, order 2 (used)", ident.model),
+    ]
+    rows = []
+    for name, m in models:
+        ss = m.paper_state_space()
+        A, C = np.asarray(ss.A), np.asarray(ss.C)
+        rows.append({
+            "model": name, "numerator": float(C[0, 0]), "den_s1": float(-A[1, 1]), "den_s0": float(-A[1, 0]),
+            "natural_frequency_rad_s": m.natural_frequency_rad_s, "damping_ratio": m.damping_ratio,
+            "dc_gain": m.dc_gain, "ss_a": float(A[1, 0]), "ss_b": float(A[1, 1]), "ss_c": float(C[0, 0]),
+            "wn_rel_error_vs_testbed": m.natural_frequency_rad_s / truth.natural_frequency_rad_s - 1,
+            "zeta_rel_error_vs_testbed": m.damping_ratio / truth.damping_ratio - 1,
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def linear_block_orders(ident) -> pd.DataFrame:
+    """ARX order trial: errors on the test legs [N], free-run fit [%] and AIC (dimensionless)."""
+    best = ident.preferred_order
+    return pd.DataFrame([{
+        "order": tr.order, "n_parameters": tr.model.n_parameters, "one_step_rmse_N": tr.one_step_rmse_N,
+        "free_run_rmse_N": tr.free_run_rmse_N, "fit_percent": tr.fit_percent, "aic": tr.aic,
+        "preferred": tr.order == best,
+    } for tr in ident.trials])  # fmt: skip
+
+
+def hammerstein_nrmse(model, frame: pd.DataFrame) -> pd.DataFrame:
+    """One-step and free-run NRMSE (dimensionless) of a Hammerstein model on every test of ``frame``.
+
+    One step: the network on the measured previous force, then the linear block; free run: the
+    network on its own previous output, then the linear block.  Column ``file`` is ``{test_id}.txt``.
+    """
+    from .identification.features import forward_features
+    from .identification.hammerstein import sample_time, segment_starts
+
+    ids = frame["test_id"].to_numpy()
+    one = model.linear.response(model.static.predict(forward_features(frame)), sample_time(frame), segment_starts(ids))
+    free = model.simulate(frame).force_N
+    y = frame["force_N"].to_numpy()
+    rows = [{"file": f"{tid}.txt", "nrmse_hammerstein_one_step": nrmse(one[idx], y[idx]),
+             "nrmse_hammerstein_free_run": nrmse(free[idx], y[idx])}
+            for tid, idx in frame.groupby("test_id", sort=False).indices.items()]  # fmt: skip
+    return pd.DataFrame(rows)

@@ -52,4 +52,12 @@ def log_to(path: str | os.PathLike) -> logging.Logger:
     logging.captureWarnings(True)
     log = logging.getLogger("mrcascade")
     log.info("python %s", sys.version.split()[0])
+    previous_hook = sys.excepthook
+
+    def log_uncaught(exc_type, exc, tb):
+        # the job's stderr is not kept by Snakemake: write the error where its log message points
+        log.critical("uncaught %s: %s", exc_type.__name__, exc, exc_info=(exc_type, exc, tb))
+        previous_hook(exc_type, exc, tb)
+
+    sys.excepthook = log_uncaught
     return log

@@ -43,6 +43,34 @@ def all_targets():
         "paper_figs/fig05.pdf",
         "results/figures/calibration_fit.png",
         "results/tables/forward_model.csv",
+        "results/tables/forward_ablation.csv",
+        "results/tables/hidden_layer_study.csv",
+        "results/figures/hidden_layer_study.png",
+        "paper_figs/fig06.pdf",
+        "results/tables/linear_block.csv",
+        "results/tables/hammerstein_validation.csv",
+        "results/tables/measured_forward_model.csv",
+        "paper_figs/fig07.pdf",
+        "results/tables/inverse_model.csv",
+        "results/tables/inverse_tracking.csv",
+        "paper_figs/fig09.pdf",
+        *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
     ]
+
+
+def subset(mapping, *keys):
+    """The entries of ``mapping`` named by ``keys``: a rule's params carry only the settings it uses,
+    so that changing another setting does not rerun it."""
+    return {k: mapping[k] for k in keys}
+
+
+FORWARD_SETTINGS = subset(
+    config["identification"], "decimate", "training_kinds", "train_fraction", "split_blocks", "forward"
+)
+MEASURED_FORWARD_SETTINGS = {
+    **subset(config["identification"], "train_fraction", "split_blocks", "forward"),
+    "sample_time_s": config["identification"]["measured"]["sample_time_s"],
+}
+HIDDEN_SIZES = config["identification"]["hidden_study"]["sizes"]

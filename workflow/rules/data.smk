@@ -88,13 +88,16 @@ rule validate_measured:
     input:
         testbed="results/testbed/calibrated_testbed.json",
         files=VALIDATION_FILES,
+        calibration_files=CALIBRATION_FILES,
+        forward="results/models/measured_forward.npz",
+        linear="results/models/linear_block.json",
     output:
         csv=report("results/tables/measured_validation.csv", caption="../report/measured_validation.rst", category="Testbed"),
         md="results/tables/measured_validation.md",
     log:
         "logs/tables/measured_validation.log",
     params:
-        calibration_files=CALIBRATION_FILES,
+        sample_time_s=config["identification"]["measured"]["sample_time_s"],
     conda:
         "../../envs/environment.yaml"
     threads: 2

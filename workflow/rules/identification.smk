@@ -1,4 +1,5 @@
-# Stage 2: the Hammerstein model (Sections 2.2-3.1). So far: the forward static network.
+# Stage 2: the Hammerstein model (Sections 2.2-3.1): forward static network, its hidden-layer study and
+# 3-input ablation, the linear block, the composed model's validation, the inverse network.
 
 
 rule train_forward_model:
@@ -13,10 +14,15 @@ rule train_forward_model:
         errors_md="results/tables/forward_model.md",
         by_test="results/tables/forward_model_by_test.csv",
         predictions="results/identification/forward_predictions.parquet",
+        ablation=report(
+            "results/tables/forward_ablation.csv", caption="../report/forward_ablation.rst", category="Identification"
+        ),
+        ablation_md="results/tables/forward_ablation.md",
+        ablation_predictions="results/identification/ablation_predictions.parquet",
     log:
         "logs/identification/train_forward_model.log",
     params:
-        identification=config["identification"],
+        identification=FORWARD_SETTINGS,
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -47,3 +53,253 @@ rule fig05:
     script:
         "../scripts/fig05.py"
 
+
+
+rule hidden_layer_trial:
+    input:
+        data=identification_data,
+    output:
+        "results/identification/hidden_layer/q{q}.csv",
+    log:
+        "logs/identification/hidden_layer/q{q}.log",
+    params:
+        identification=FORWARD_SETTINGS,
+        free_run=config["identification"]["hidden_study"]["free_run"],
+    wildcard_constraints:
+        q=r"\d+",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/hidden_layer_trial.py"
+
+
+rule hidden_layer_study:
+    input:
+        expand("results/identification/hidden_layer/q{q}.csv", q=HIDDEN_SIZES),
+    output:
+        csv=report(
+            "results/tables/hidden_layer_study.csv", caption="../report/hidden_layer_study.rst", category="Identification"
+        ),
+        md="results/tables/hidden_layer_study.md",
+    log:
+        "logs/identification/hidden_layer_study.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/hidden_layer_study.py"
+
+
+rule fig_hidden_layer:
+    input:
+        "results/tables/hidden_layer_study.csv",
+    output:
+        pdf="results/figures/hidden_layer_study.pdf",
+        png=report(
+            "results/figures/hidden_layer_study.png", caption="../report/fig_hidden_layer.rst", category="Figures"
+        ),
+    log:
+        "logs/figures/hidden_layer_study.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/fig_hidden_layer.py"
+
+
+rule fig06:
+    input:
+        ablation="results/identification/ablation_predictions.parquet",
+        forward="results/identification/forward_predictions.parquet",
+    output:
+        pdf="paper_figs/fig06.pdf",
+        png=report("paper_figs/fig06.png", caption="../report/fig06.rst", category="Figures"),
+    log:
+        "logs/figures/fig06.log",
+    params:
+        frequency_Hz=config["figures"]["fig06_frequency_Hz"],
+        current_A=config["figures"]["fig06_current_A"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig06.py"
+
+
+rule identify_linear_block:
+    input:
+        data=identification_data,
+        testbed="results/testbed/calibrated_testbed.json",
+        reference="resources/reference_values.csv",
+    output:
+        model="results/models/linear_block.json",
+        csv=report("results/tables/linear_block.csv", caption="../report/linear_block.rst", category="Identification"),
+        md="results/tables/linear_block.md",
+        orders_csv="results/tables/linear_block_orders.csv",
+        orders_md="results/tables/linear_block_orders.md",
+    log:
+        "logs/identification/identify_linear_block.log",
+    params:
+        linear_block=config["identification"]["linear_block"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/identify_linear_block.py"
+
+
+rule hammerstein_validation:
+    input:
+        data=identification_data,
+        forward="results/models/forward.npz",
+        linear="results/models/linear_block.json",
+        reference="resources/reference_values.csv",
+    output:
+        csv=report(
+            "results/tables/hammerstein_validation.csv",
+            caption="../report/hammerstein_validation.rst",
+            category="Identification",
+        ),
+        md="results/tables/hammerstein_validation.md",
+        predictions="results/identification/hammerstein_predictions.parquet",
+    log:
+        "logs/identification/hammerstein_validation.log",
+    params:
+        identification=subset(config["identification"], "decimate", "validation"),
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/hammerstein_validation.py"
+
+
+rule fig07:
+    input:
+        "results/identification/hammerstein_predictions.parquet",
+    output:
+        pdf="paper_figs/fig07.pdf",
+        png=report("paper_figs/fig07.png", caption="../report/fig07.rst", category="Figures"),
+    log:
+        "logs/figures/fig07.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig07.py"
+
+
+rule record_identification:
+    input:
+        "results/identification/{name}_predictions.parquet",
+    output:
+        "results/recordings/identification_{name}.rrd",
+    log:
+        "logs/recordings/identification_{name}.log",
+    params:
+        views=config["recordings"]["identification_views"],
+    wildcard_constraints:
+        name="forward|ablation|hammerstein|inverse",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/record_identification.py"
+
+
+rule train_measured_forward:
+    input:
+        files=CALIBRATION_FILES,
+    output:
+        model="results/models/measured_forward.npz",
+        sidecar="results/models/measured_forward.json",
+        errors=report(
+            "results/tables/measured_forward_model.csv",
+            caption="../report/measured_forward_model.rst",
+            category="Identification",
+        ),
+        errors_md="results/tables/measured_forward_model.md",
+    log:
+        "logs/identification/train_measured_forward.log",
+    params:
+        identification=MEASURED_FORWARD_SETTINGS,
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/train_measured_forward.py"
+
+
+rule train_inverse_model:
+    input:
+        data=identification_data,
+        forward="results/models/forward.npz",
+    output:
+        model="results/models/inverse.npz",
+        sidecar="results/models/inverse.json",
+        errors=report("results/tables/inverse_model.csv", caption="../report/inverse_model.rst", category="Identification"),
+        errors_md="results/tables/inverse_model.md",
+        tracking=report(
+            "results/tables/inverse_tracking.csv", caption="../report/inverse_tracking.rst", category="Identification"
+        ),
+        tracking_md="results/tables/inverse_tracking.md",
+        predictions="results/identification/inverse_predictions.parquet",
+    log:
+        "logs/identification/train_inverse_model.log",
+    params:
+        identification=subset(config["identification"], "decimate", "train_fraction", "split_blocks", "inverse"),
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/train_inverse_model.py"
+
+
+rule fig09:
+    input:
+        "results/identification/inverse_predictions.parquet",
+    output:
+        pdf="paper_figs/fig09.pdf",
+        png=report("paper_figs/fig09.png", caption="../report/fig09.rst", category="Figures"),
+    log:
+        "logs/figures/fig09.log",
+    params:
+        test_id=config["figures"]["fig09_test"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig09.py"

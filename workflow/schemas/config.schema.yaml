@@ -192,38 +192,100 @@ properties:
   figures:
     type: object
     additionalProperties: false
-    required: [fig02_currents_A, fig02_frequency_Hz, fig05_currents_A, fig05_frequency_Hz]
+    required: [fig02_currents_A, fig02_frequency_Hz, fig05_currents_A, fig05_frequency_Hz, fig06_frequency_Hz,
+               fig06_current_A, fig09_test]
     properties:
       fig02_currents_A: {$ref: "#/$defs/currents"}
       fig02_frequency_Hz: {$ref: "#/$defs/frequency"}
       fig05_currents_A: {$ref: "#/$defs/currents"}
       fig05_frequency_Hz: {$ref: "#/$defs/frequency"}
+      fig06_frequency_Hz: {$ref: "#/$defs/frequency"}
+      fig06_current_A: {$ref: "#/$defs/current"}
+      fig09_test: {type: string, minLength: 1}
 
   identification:
     type: object
     additionalProperties: false
-    required: [data, decimate, train_fraction, split_blocks, forward]
+    required: [data, decimate, training_kinds, train_fraction, split_blocks, forward, hidden_study, linear_block,
+               inverse, measured, validation]
     properties:
       data: {enum: [room, hot]}
       decimate: {type: integer, minimum: 1, maximum: 100}
+      training_kinds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [sine, current_steps]}
+        contains: {const: sine}
       train_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       split_blocks: {type: integer, minimum: 1, maximum: 100}
       forward:
         type: object
         additionalProperties: false
-        required: [n_hidden, seed, one_step, free_run]
+        required: [n_hidden, seed, one_step, free_run_start, free_run]
         properties:
           n_hidden: {type: integer, minimum: 1, maximum: 200}
           seed: {type: integer, minimum: 0}
           one_step: {$ref: "#/$defs/lm_settings"}
+          free_run_start: {enum: [static, one_step]}
           free_run: {$ref: "#/$defs/lm_settings"}
+      hidden_study:
+        type: object
+        additionalProperties: false
+        required: [sizes, free_run]
+        properties:
+          sizes: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 200}}
+          free_run: {$ref: "#/$defs/lm_settings"}
+      linear_block:
+        type: object
+        additionalProperties: false
+        required: [settle_s, reversal_skip_s, speed_fraction, degree, orders]
+        properties:
+          settle_s: {type: number, minimum: 0, maximum: 1}
+          reversal_skip_s: {type: number, minimum: 0, maximum: 1}
+          speed_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          degree: {type: integer, minimum: 0, maximum: 6}
+          orders:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: integer, minimum: 1, maximum: 6}
+            contains: {const: 2}
+      inverse:
+        type: object
+        additionalProperties: false
+        required: [n_hidden, seed, profile_seed, levels_A, hold_s, one_step, free_run]
+        properties:
+          n_hidden: {type: integer, minimum: 1, maximum: 200}
+          seed: {type: integer, minimum: 0}
+          profile_seed: {type: integer, minimum: 0}
+          levels_A: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/current"}}
+          hold_s: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/positive"}}
+          one_step: {$ref: "#/$defs/lm_settings"}
+          free_run: {$ref: "#/$defs/lm_settings"}
+      measured:
+        type: object
+        additionalProperties: false
+        required: [sample_time_s]
+        properties:
+          sample_time_s: {type: number, exclusiveMinimum: 0, maximum: 1}
+      validation:
+        type: object
+        additionalProperties: false
+        required: [peak_speed_m_s]
+        properties:
+          peak_speed_m_s: {$ref: "#/$defs/positive"}
 
   recordings:
     type: object
     additionalProperties: false
-    required: [views]
+    required: [views, identification_views]
     properties:
       views:
+        type: object
+        minProperties: 1
+        additionalProperties: {type: array, minItems: 1, items: {type: string}}
+      identification_views:
         type: object
         minProperties: 1
         additionalProperties: {type: array, minItems: 1, items: {type: string}}

@@ -10,4 +10,7 @@ train_forward_model(
     snakemake.output.errors_md,
     snakemake.output.by_test,
     snakemake.output.predictions,
+    snakemake.output.ablation,
+    snakemake.output.ablation_md,
+    snakemake.output.ablation_predictions,
 )

@@ -5,7 +5,10 @@ log_to(snakemake.log[0])
 validate_measured(
     snakemake.input.testbed,
     list(snakemake.input.files),
-    snakemake.params.calibration_files,
+    list(snakemake.input.calibration_files),
     snakemake.output.csv,
     snakemake.output.md,
+    snakemake.input.forward,
+    snakemake.input.linear,
+    snakemake.params.sample_time_s,
 )
