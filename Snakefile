@@ -8,8 +8,10 @@
 #   data.smk            testbed calibration on measured data, the paper's data
 #                       protocol at room and high temperature, Table 1, Fig. 2,
 #                       recordings
-#   identification.smk  Hammerstein model: forward static network so far
-#   simulation.smk      triple-step cascaded controller, Section 4 (next stages)
+#   identification.smk  Hammerstein model: forward and inverse networks, linear
+#                       block, validation (Figs. 5-7, 9), the measured damper
+#   simulation.smk      triple-step cascaded controller, Section 4 (so far: the
+#                       law's poles and the effect of the control rate)
 #   experiments.smk     seat-suspension experiments, Section 5
 #   report.smk          replication report
 
@@ -27,6 +29,7 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/data.smk"
 include: "workflow/rules/identification.smk"
+include: "workflow/rules/simulation.smk"
 
 
 rule all:

@@ -173,6 +173,20 @@ identification:
   validation:                # Hammerstein validation (Section 2.3, Fig. 7)
     peak_speed_m_s: 0.131    # the tests at this peak piston speed, all currents [m/s]
 
+control:
+  # The lower-level triple-step controller (Section 3.2; ERRATA.md, E21).
+  gains: {k0: 3994.0, k1: 2496.0, k2: 2000.0}   # the paper's gains: k0 [1/s^2], k1 [1/s], k2 [1/s]
+  law:
+    form: corrected          # expansion of (23): corrected, or printed (the paper's (24), unstable)
+    output_gain: corrected   # divide the output gain c out of (9) and (23): corrected, or printed
+  rate_Hz: 10000.0           # control rate; the corrected poles near 2000-2500 rad/s need > ~2 kHz [Hz]
+  rate_study:                # the sampled law on the linear block at several rates
+    rates_Hz: [1000.0, 2000.0, 5000.0, 10000.0]
+    reference_amplitude_N: 2500.0
+    reference_frequency_Hz: 5.0
+    duration_s: 1.0
+    settle_s: 0.4            # the error is measured after this time [s]
+
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.
   views:

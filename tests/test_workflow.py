@@ -113,6 +113,8 @@ EXPECTED = [
     "results/tables/inverse_tracking.md",
     "paper_figs/fig09.pdf",
     "paper_figs/fig09.png",
+    "results/tables/controller_poles.csv",
+    "results/tables/control_rate.csv",
 ]
 
 
@@ -234,7 +236,14 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
         ("figures:\n  fig02_currents_A: [0.0, 1.0]\n", {"fig02"}, {"fig02"}),
         (
             "identification:\n  linear_block:\n    settle_s: 0.04\n",
-            {"identify_linear_block", "hammerstein_validation", "fig07", "record_identification", "validate_measured"},
+            {
+                "identify_linear_block",
+                "hammerstein_validation",
+                "fig07",
+                "record_identification",
+                "validate_measured",
+                "controller_analysis",
+            },
             {"identify_linear_block"},
         ),
         (
@@ -256,8 +265,9 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
             },
             {"train_forward_model", "train_measured_forward", "hidden_layer_trial"},
         ),
+        ("control:\n  gains: {k0: 3000.0, k1: 2496.0, k2: 2000.0}\n", {"controller_analysis"}, {"controller_analysis"}),
     ],
-    ids=["figure", "linear-block", "forward-training"],
+    ids=["figure", "linear-block", "forward-training", "controller-gains"],
 )
 def test_a_changed_setting_reruns_only_what_it_touches(run, tmp_path, override, allowed, required):
     path = tmp_path / "override.yaml"

@@ -8,7 +8,9 @@ import sys
 
 def test_an_uncaught_error_is_written_to_the_log(tmp_path):
     log = tmp_path / "logs" / "job.log"
-    code = f"from mrcascade.workflow_support import log_to; log_to({str(log)!r}); raise ValueError('column x is broken')"
+    code = (
+        f"from mrcascade.workflow_support import log_to; log_to({str(log)!r}); raise ValueError('column x is broken')"
+    )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode != 0
     text = log.read_text()

@@ -399,3 +399,34 @@ def train_inverse_model(
 
 def fig09(predictions_path: str, test_id: str, paths: list[str]) -> None:
     figures.fig09(pd.read_parquet(predictions_path), test_id, paths)
+
+
+def controller_analysis(
+    linear_path: str, gains_cfg: dict, law_cfg: dict, study_cfg: dict, poles_csv: str, poles_md: str,
+    rate_csv: str, rate_md: str,
+) -> None:  # fmt: skip
+    """Poles of every variant of the triple-step law, and the sampled law at several rates, on the linear block."""
+    from .control.analysis import pole_table, rate_table
+    from .control.triple_step import PlantModel, TripleStepGains
+    from .identification.hammerstein import load_linear_block
+
+    plant = PlantModel.from_second_order(load_linear_block(linear_path))
+    gains = TripleStepGains.from_mapping(gains_cfg)
+    poles = pole_table(plant, gains)
+    tables.write_table(
+        poles, poles_csv, poles_md, "Triple-step law on the identified linear block: closed-loop poles [rad/s]",
+        f"Gains k0 = {gains.k0:g}, k1 = {gains.k1:g}, k2 = {gains.k2:g}; plant a = {plant.a:.6g}, "
+        f"b = {plant.b:.6g}, c = {plant.c:.6g}; exact states, continuous time (ERRATA.md, E21).",
+    )  # fmt: skip
+    rate = rate_table(
+        plant, gains, study_cfg["rates_Hz"], amplitude_N=study_cfg["reference_amplitude_N"],
+        frequency_Hz=study_cfg["reference_frequency_Hz"], duration_s=study_cfg["duration_s"],
+        settle_s=study_cfg["settle_s"], form=law_cfg["form"], output_gain=law_cfg["output_gain"],
+    )  # fmt: skip
+    log.info("rate study:\n%s", rate.to_string())
+    tables.write_table(
+        rate, rate_csv, rate_md, "Triple-step law sampled at several control rates",
+        f"Law: form {law_cfg['form']}, output gain {law_cfg['output_gain']}; reference "
+        f"{study_cfg['reference_amplitude_N']:g} N at {study_cfg['reference_frequency_Hz']:g} Hz from rest, error "
+        f"after {study_cfg['settle_s']:g} s; zero-order hold, exact states. Unstable rates have no error.",
+    )  # fmt: skip

@@ -54,6 +54,8 @@ def all_targets():
         "results/tables/inverse_model.csv",
         "results/tables/inverse_tracking.csv",
         "paper_figs/fig09.pdf",
+        "results/tables/controller_poles.csv",
+        "results/tables/control_rate.csv",
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),

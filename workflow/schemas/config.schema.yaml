@@ -5,7 +5,8 @@ description: >
   an error rather than a silently ignored setting.  Units are in key names.
 type: object
 additionalProperties: false
-required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, recordings]
+required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
+           recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -275,6 +276,35 @@ properties:
         required: [peak_speed_m_s]
         properties:
           peak_speed_m_s: {$ref: "#/$defs/positive"}
+
+  control:
+    type: object
+    additionalProperties: false
+    required: [gains, law, rate_Hz, rate_study]
+    properties:
+      gains:
+        type: object
+        additionalProperties: false
+        required: [k0, k1, k2]
+        properties: {k0: {$ref: "#/$defs/positive"}, k1: {$ref: "#/$defs/positive"}, k2: {$ref: "#/$defs/positive"}}
+      law:
+        type: object
+        additionalProperties: false
+        required: [form, output_gain]
+        properties:
+          form: {enum: [corrected, printed]}
+          output_gain: {enum: [corrected, printed]}
+      rate_Hz: {type: number, minimum: 100, maximum: 1000000}
+      rate_study:
+        type: object
+        additionalProperties: false
+        required: [rates_Hz, reference_amplitude_N, reference_frequency_Hz, duration_s, settle_s]
+        properties:
+          rates_Hz: {type: array, minItems: 1, items: {type: number, minimum: 100, maximum: 1000000}}
+          reference_amplitude_N: {$ref: "#/$defs/positive"}
+          reference_frequency_Hz: {$ref: "#/$defs/frequency"}
+          duration_s: {type: number, exclusiveMinimum: 0, maximum: 100}
+          settle_s: {$ref: "#/$defs/nonnegative"}
 
   recordings:
     type: object
