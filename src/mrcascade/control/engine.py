@@ -1,0 +1,484 @@
+"""Multi-rate closed-loop simulation of the cascaded controller (Sections 3-4), one batched numba kernel.
+
+Two rates: the control rate ``dt_c`` (the triple-step law, the linear block, the observer) and the model
+rate ``dt_m = N dt_c`` at which the networks were trained (200 Hz: ``dt_m`` = 5 ms).  At every control
+step ``k`` of a run::
+
+    y_k      = c x1_k,  y_meas_k = y_k + noise_k                       (plant output, measurement)
+    u_k      = triple_step(y*, y*', y*'', x1_hat_k, x2_hat_k, y_meas_k, saturated)   (controller="cascade")
+             = y*_k                                                   (controller="olc_im")
+    if k % N == 0 (a model sample):
+        i   = clip(N_inv(x_k, v_k, u_k, i_prev), i_min, i_max)         (inverse="network")
+            = current_k                                               (inverse="none", open loop)
+        F   = N_fwd(i, x_k, v_k, F_prev)                              (static="network", free run)
+            = u_k                                                     (static="pass", a unit static block)
+        saturated = (the inverse network's output was clipped)
+    x_{k+1}     = Ad x_k + Bd F                                        (linear block, exact ZOH at dt_c)
+    x_hat_{k+1} = Ad' x_hat_k + Bd' F_hat + L (y_meas_k - c' x1_hat_k)  (observer="model")
+
+``i`` and ``F`` are held (zero-order hold) from one model sample to the next.  The law at step ``k``
+sees the saturation flag of the last model sample, i.e. of the current being applied.  The linear
+block uses the plant's :class:`~mrcascade.identification.linear_block.SecondOrder`; the observer
+(``Ad'``, ``Bd'``, ``c'``) uses the controller's model ``law.plant``, and its force estimate
+``F_hat`` is the forward network's output for the applied current, which here is the plant's own
+static force ``F`` (the plant is the Hammerstein model).  ``observer="exact"`` hands the plant states
+to the law instead.  The observer is in predictor form, its poles (the eigenvalues of
+``Ad' - L c'``) placed at ``exp(factor p dt_c)`` for the two fastest error poles ``p`` of the law
+(:func:`observer_gain`).
+
+Each run starts at rest: the static block's previous output is ``force0_N``, the linear block (and
+the observer's model) at the steady state of that force, the law's integral reset
+(:meth:`~mrcascade.control.triple_step.TripleStepLaw.initial_state`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import control
+import numpy as np
+import pandas as pd
+from numba import njit, prange
+from scipy import linalg
+
+from ..identification.bpnet import BPNetwork
+from ..identification.linear_block import SecondOrder
+from .triple_step import PlantModel, TripleStepLaw, error_poles, triple_step_update
+
+__all__ = [
+    "CONTROLLERS",
+    "INVERSE_MODES",
+    "OBSERVERS",
+    "OUTPUTS",
+    "STATIC_MODES",
+    "ClosedLoopResponse",
+    "ObserverDesign",
+    "observer_gain",
+    "simulate_closed_loop",
+    "zoh_matrices",
+]
+
+Controller = Literal["cascade", "olc_im"]
+InverseMode = Literal["network", "none"]
+Observer = Literal["model", "exact"]
+StaticMode = Literal["network", "pass"]
+
+CONTROLLERS: tuple[str, ...] = ("cascade", "olc_im")
+INVERSE_MODES: tuple[str, ...] = ("network", "none")
+OBSERVERS: tuple[str, ...] = ("model", "exact")
+STATIC_MODES: tuple[str, ...] = ("network", "pass")
+
+# Rows of the kernel's output array, in this order.
+OUTPUTS: tuple[str, ...] = ("y", "y_meas", "e", "u0", "u1", "u2", "u", "current", "force", "x1_hat", "x2_hat")
+_Y, _YM, _E, _U0, _U1, _U2, _U, _I, _F, _X1H, _X2H = range(len(OUTPUTS))
+
+# Columns of ClosedLoopResponse.frame(), with units.
+_COLUMNS = {
+    "y": "force_N", "y_meas": "force_meas_N", "e": "error_N", "u0": "u0_N", "u1": "u1_N", "u2": "u2_N",
+    "u": "u_N", "current": "current_A", "force": "static_force_N", "x1_hat": "x1_hat_Ns2", "x2_hat": "x2_hat_Ns",
+}  # fmt: skip
+
+
+def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
+    if value not in allowed:
+        raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+
+
+# --------------------------------------------------------------------------- discretisation and observer
+
+
+def zoh_matrices(plant: PlantModel, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact zero-order-hold discretisation of the plant form (3) at ``dt``: ``expm([[A, B], [0, 0]] dt)``.
+
+    Parameters
+    ----------
+    plant : PlantModel
+        ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2].
+    dt : float
+        Sample time [s].
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        ``Ad`` (2, 2) [-, s; 1/s, -] and ``Bd`` (2,) [s^2, s]: ``x[k+1] = Ad x[k] + Bd u[k]``.
+    """
+    M = np.zeros((3, 3))
+    M[0, 1], M[1, 0], M[1, 1], M[1, 2] = 1.0, plant.a, plant.b, 1.0
+    E = linalg.expm(M * float(dt))
+    return np.ascontiguousarray(E[:2, :2]), np.ascontiguousarray(E[:2, 2])
+
+
+@dataclass(frozen=True, eq=False)
+class ObserverDesign:
+    """Gain and poles of the predictor observer ``x_hat+ = Ad x_hat + Bd F_hat + L (y - c x1_hat)``.
+
+    Parameters
+    ----------
+    gain : numpy.ndarray, shape (2,)
+        ``L`` [N s^2 / N, N s / N] = [s^2, s].
+    continuous_poles : numpy.ndarray, shape (2,)
+        Target poles ``factor p`` [rad/s].
+    discrete_poles : numpy.ndarray, shape (2,)
+        Eigenvalues of ``Ad - L c`` [-], ``exp(factor p dt)``.
+    pole_factor : float
+        Multiple of the law's error poles [-].
+    """
+
+    gain: np.ndarray
+    continuous_poles: np.ndarray
+    discrete_poles: np.ndarray
+    pole_factor: float
+
+
+def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesign:
+    """Luenberger gain placing the observer poles at ``pole_factor`` times the law's two fastest poles.
+
+    The law's error dynamics ``s^3 + kd s^2 + kp s + ki`` (:func:`~mrcascade.control.triple_step.error_poles`)
+    have, with the paper's gains, a slow integral pole (about -1.6 rad/s) and two fast ones (about
+    -2000 and -2500 rad/s); the two-state observer takes the two of largest magnitude, scaled by
+    ``pole_factor``, and maps them to ``exp(s dt)`` at the law's sample time.
+
+    Parameters
+    ----------
+    law : TripleStepLaw
+        The law: its plant model (``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2]), gains and ``dt`` [s].
+    pole_factor : float
+        Multiple of the law's poles [-], > 0 (e.g. 2-5: faster than the loop, slower than the rate).
+
+    Returns
+    -------
+    ObserverDesign
+    """
+    factor = float(pole_factor)
+    if not (math.isfinite(factor) and factor > 0.0):
+        raise ValueError(f"pole_factor must be finite and > 0, got {pole_factor}")
+    p = error_poles(law.gains, law.form)
+    fast = factor * p[np.argsort(-np.abs(p))][:2]
+    z = np.exp(fast * law.dt)
+    Ad, _ = zoh_matrices(law.plant, law.dt)
+    C = np.array([[law.plant.c, 0.0]])
+    L = np.asarray(control.acker(Ad.T, C.T, z), dtype=float).ravel()
+    return ObserverDesign(L, fast, z, factor)
+
+
+# --------------------------------------------------------------------------- kernel
+
+_law_update = njit(cache=True)(triple_step_update)
+
+
+@njit(cache=True)
+def _net4(W1, b1, w2, b2, x0, x1, x2, x3):
+    out = b2
+    for j in range(W1.shape[0]):
+        out += w2[j] * math.tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _closed_loop_kernel(
+    n_factor, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
+    Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
+):  # fmt: skip
+    n_runs, n = x.shape
+    for r in prange(n_runs):
+        F = force0[r]
+        i_prev = current0[r]
+        saturated = False
+        p1, p2 = -F / a_p if a_p != 0.0 else 0.0, 0.0
+        o1, o2 = -F / a_o if a_o != 0.0 else 0.0, 0.0
+        chi = 0.0
+        e1_prev = yr[r, 0] - (c_p * p1 + noise[r, 0])
+        for k in range(n):
+            y = c_p * p1
+            ym = y + noise[r, k]
+            h1, h2 = (p1, p2) if exact else (o1, o2)
+            if cascade:
+                u, u0, u1, u2, chi, e1_prev = _law_update(
+                    coef, chi, e1_prev, yr[r, k], dyr[r, k], ddyr[r, k], h1, h2, ym, saturated
+                )
+            else:
+                u, u0, u1, u2 = yr[r, k], 0.0, 0.0, 0.0
+            if k % n_factor == 0:
+                if inverse_net:
+                    raw = _net4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_prev)
+                    i_now = min(max(raw, i_lo), i_hi)
+                    saturated = i_now != raw
+                else:
+                    i_now = cur[r, k]
+                    saturated = False
+                i_prev = i_now
+                F = _net4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], F) if static_net else u
+            out[_Y, r, k] = y
+            out[_YM, r, k] = ym
+            out[_E, r, k] = yr[r, k] - y
+            out[_U0, r, k] = u0
+            out[_U1, r, k] = u1
+            out[_U2, r, k] = u2
+            out[_U, r, k] = u
+            out[_I, r, k] = i_prev
+            out[_F, r, k] = F
+            out[_X1H, r, k] = h1
+            out[_X2H, r, k] = h2
+            innov = ym - c_o * o1
+            n1 = Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * F + L[0] * innov
+            n2 = Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * F + L[1] * innov
+            o1, o2 = n1, n2
+            q1 = Ad[0, 0] * p1 + Ad[0, 1] * p2 + Bd[0] * F
+            q2 = Ad[1, 0] * p1 + Ad[1, 1] * p2 + Bd[1] * F
+            p1, p2 = q1, q2
+
+
+# --------------------------------------------------------------------------- response
+
+
+@dataclass(frozen=True, eq=False)
+class ClosedLoopResponse:
+    """Closed-loop signals of a batch of runs, every array of shape (runs, n) at the control rate.
+
+    Parameters
+    ----------
+    time_s : numpy.ndarray, shape (n,)
+        Time of each control step [s].
+    y_ref : numpy.ndarray
+        Reference force ``y*`` [N].
+    y : numpy.ndarray
+        Plant force ``c x1`` [N].
+    y_meas : numpy.ndarray
+        Measured force ``y + noise`` [N], the one the law and the observer see.
+    e : numpy.ndarray
+        Tracking error ``y* - y`` [N].
+    u0, u1, u2 : numpy.ndarray
+        Parts of the law's output [N] (zero for ``controller="olc_im"``).
+    u : numpy.ndarray
+        Desired static-block force [N]: the law's output, or ``y*`` for ``"olc_im"``.
+    current : numpy.ndarray
+        Applied (held) current [A].
+    force : numpy.ndarray
+        Held static-block force ``F``, the linear block's input [N].
+    x1_hat : numpy.ndarray
+        State ``x1`` the law used [N s^2] (observer estimate, or the plant's for ``"exact"``).
+    x2_hat : numpy.ndarray
+        State ``x2`` the law used [N s].
+    dt_control_s : float
+        Control sample time [s].
+    model_rate_factor : int
+        Control steps per model sample [-].
+    """
+
+    time_s: np.ndarray
+    y_ref: np.ndarray
+    y: np.ndarray
+    y_meas: np.ndarray
+    e: np.ndarray
+    u0: np.ndarray
+    u1: np.ndarray
+    u2: np.ndarray
+    u: np.ndarray
+    current: np.ndarray
+    force: np.ndarray
+    x1_hat: np.ndarray
+    x2_hat: np.ndarray
+    dt_control_s: float
+    model_rate_factor: int
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs in the batch."""
+        return int(self.y.shape[0])
+
+    @property
+    def dt_model_s(self) -> float:
+        """Model sample time ``N dt_c`` [s]."""
+        return self.model_rate_factor * self.dt_control_s
+
+    def frame(self, run: int = 0) -> pd.DataFrame:
+        """Signals of one run as a frame: ``time_s`` [s], ``force_ref_N`` [N], then one column per
+        signal with its unit in the name (``force_N``, ``force_meas_N``, ``error_N``, ``u0_N`` ...,
+        ``current_A``, ``static_force_N``, ``x1_hat_Ns2``, ``x2_hat_Ns``).
+
+        Parameters
+        ----------
+        run : int
+            Index of the run in the batch [-].
+        """
+        if not 0 <= int(run) < self.n_runs:
+            raise IndexError(f"run {run} out of range for {self.n_runs} runs")
+        cols = {"time_s": self.time_s, "force_ref_N": self.y_ref[run]}
+        cols.update({col: getattr(self, name)[run] for name, col in _COLUMNS.items()})
+        return pd.DataFrame(cols)
+
+
+# --------------------------------------------------------------------------- public entry point
+
+
+def _runs_array(value, name: str, n_runs: int | None, n: int | None) -> np.ndarray:
+    a = np.asarray(value, dtype=np.float64)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2:
+        raise ValueError(f"{name} must have shape (runs, n) or (n,), got {np.shape(value)}")
+    if (n_runs is not None and a.shape[0] != n_runs) or (n is not None and a.shape[1] != n):
+        raise ValueError(f"{name} has shape {a.shape}, expected ({n_runs}, {n})")
+    return np.ascontiguousarray(a)
+
+
+def _per_run(value, name: str, n_runs: int) -> np.ndarray:
+    a = np.broadcast_to(np.asarray(value, dtype=np.float64), (n_runs,)) if np.ndim(value) == 0 else value
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    if a.shape != (n_runs,):
+        raise ValueError(f"{name} must be a scalar or of shape ({n_runs},), got {np.shape(value)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite")
+    return a
+
+
+def _folded(net: BPNetwork | None, name: str, needed: bool):
+    if net is None:
+        if needed:
+            raise ValueError(f"{name} is required with the chosen options")
+        return np.zeros((0, 4)), np.zeros(0), np.zeros(0), 0.0
+    if net.n_inputs != 4:
+        raise ValueError(f"{name} must have 4 inputs, has {net.n_inputs}")
+    f = net.folded
+    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
+
+
+def simulate_closed_loop(
+    forward_net: BPNetwork | None,
+    inverse_net: BPNetwork | None,
+    linear: SecondOrder,
+    law: TripleStepLaw,
+    model_rate_factor: int,
+    *,
+    displacement_m,
+    velocity_m_s,
+    y_ref_N,
+    dy_ref_N_s=None,
+    ddy_ref_N_s2=None,
+    noise_N=None,
+    current_A=None,
+    force0_N=0.0,
+    current0_A=None,
+    i_range_A: Sequence[float] = (0.0, 1.0),
+    controller: Controller = "cascade",
+    inverse: InverseMode = "network",
+    observer: Observer = "model",
+    static: StaticMode = "network",
+    observer_pole_factor: float = 2.0,
+) -> ClosedLoopResponse:
+    """Simulate a batch of closed-loop runs (see the module docstring for the loop).
+
+    Parameters
+    ----------
+    forward_net : BPNetwork or None
+        Forward static block, inputs (current [A], displacement [m], velocity [m/s], previous force
+        [N]), output force [N]; may be None with ``static="pass"``.
+    inverse_net : BPNetwork or None
+        Inverse network, inputs (displacement [m], velocity [m/s], force [N], previous current [A]),
+        output current [A]; may be None with ``inverse="none"``.
+    linear : SecondOrder
+        The plant's linear block (``wn`` [rad/s], ``zeta`` [-], DC gain [-]).
+    law : TripleStepLaw
+        The triple-step law; its ``dt`` is the control sample time ``dt_c`` [s] and its plant model
+        is the observer's.
+    model_rate_factor : int
+        ``N`` [-], control steps per model sample: ``dt_m = N dt_c`` (e.g. 50 for 5 ms at 10 kHz).
+    displacement_m : array_like, shape (runs, n) or (n,)
+        Piston displacement at the control rate [m].
+    velocity_m_s : array_like, shape (runs, n) or (n,)
+        Piston velocity [m/s].
+    y_ref_N : array_like, shape (runs, n) or (n,)
+        Reference force ``y*`` [N].
+    dy_ref_N_s, ddy_ref_N_s2 : array_like, shape (runs, n) or (n,), optional
+        Its first [N/s] and second [N/s^2] derivatives; required with ``controller="cascade"``.
+    noise_N : array_like, shape (runs, n) or (n,), optional
+        Measurement noise added to the force [N]; zeros by default.
+    current_A : array_like, shape (runs, n) or (n,), optional
+        Open-loop current [A], read at the model samples; required with ``inverse="none"``.
+    force0_N : float or array_like, shape (runs,)
+        Static block's previous output before the first sample [N]; the linear block starts at its
+        steady state.
+    current0_A : float or array_like, shape (runs,), optional
+        Previous current before the first sample [A]; ``i_range_A[0]`` by default.
+    i_range_A : (float, float)
+        Admissible current ``(i_min, i_max)`` [A].
+    controller : {"cascade", "olc_im"}
+        Triple-step law plus inverse network, or the inverse network on ``y*`` alone (open loop).
+    inverse : {"network", "none"}
+        Current from the inverse network, or the given ``current_A``.
+    observer : {"model", "exact"}
+        States for the law: the Luenberger observer, or the plant's states.
+    static : {"network", "pass"}
+        Static block: the forward network, or ``F = u`` (a unit static block, for linear checks).
+    observer_pole_factor : float
+        Observer poles as a multiple of the law's poles [-] (:func:`observer_gain`).
+
+    Returns
+    -------
+    ClosedLoopResponse
+
+    Raises
+    ------
+    ValueError
+        On an unknown option, a non-integer or non-positive ``model_rate_factor``, a missing network
+        or signal, mismatched shapes, or non-finite excitations.
+    """
+    _check_choice("controller", controller, CONTROLLERS)
+    _check_choice("inverse", inverse, INVERSE_MODES)
+    _check_choice("observer", observer, OBSERVERS)
+    _check_choice("static", static, STATIC_MODES)
+    if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
+        raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
+    n_factor = int(model_rate_factor)
+    if n_factor < 1:
+        raise ValueError(f"model_rate_factor must be >= 1, got {n_factor}")
+    if not isinstance(linear, SecondOrder):
+        raise TypeError(f"linear must be a SecondOrder, got {type(linear).__name__}")
+    i_lo, i_hi = (float(b) for b in i_range_A)
+    if not (math.isfinite(i_lo) and math.isfinite(i_hi) and i_hi > i_lo):
+        raise ValueError(f"i_range_A must be finite with high > low, got {tuple(i_range_A)}")
+
+    x = _runs_array(displacement_m, "displacement_m", None, None)
+    n_runs, n = x.shape
+    if n == 0 or n_runs == 0:
+        raise ValueError("the excitation must have at least one run and one sample")
+    v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
+    yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
+    zeros = np.zeros((n_runs, n))
+    cascade = controller == "cascade"
+    if cascade and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
+        raise ValueError('controller="cascade" needs dy_ref_N_s and ddy_ref_N_s2')
+    dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
+    ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
+    noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
+    if inverse == "none" and current_A is None:
+        raise ValueError('inverse="none" needs current_A')
+    cur = zeros if current_A is None else _runs_array(current_A, "current_A", n_runs, n)
+    for name, arr in (("displacement_m", x), ("velocity_m_s", v), ("y_ref_N", yr), ("dy_ref_N_s", dyr),
+                      ("ddy_ref_N_s2", ddyr), ("noise_N", noise), ("current_A", cur)):  # fmt: skip
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite")
+    force0 = _per_run(force0_N, "force0_N", n_runs)
+    current0 = _per_run(i_lo if current0_A is None else current0_A, "current0_A", n_runs)
+
+    fwd = _folded(forward_net, "forward_net", static == "network")
+    inv = _folded(inverse_net, "inverse_net", inverse == "network")
+    dt_c = law.dt
+    plant = PlantModel.from_second_order(linear)
+    Ad, Bd = zoh_matrices(plant, dt_c)
+    Ao, Bo = zoh_matrices(law.plant, dt_c)
+    L = observer_gain(law, observer_pole_factor).gain if observer == "model" else np.zeros(2)
+
+    out = np.empty((len(OUTPUTS), n_runs, n))
+    _closed_loop_kernel(
+        n_factor, cascade, inverse == "network", static == "network", observer == "exact",
+        Ad, Bd, plant.c, plant.a, Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L), law.coefficients(),
+        *fwd, *inv, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
+    )  # fmt: skip
+    signals = {name: out[k] for k, name in enumerate(OUTPUTS)}
+    return ClosedLoopResponse(
+        time_s=np.arange(n) * dt_c, y_ref=yr, dt_control_s=dt_c, model_rate_factor=n_factor, **signals
+    )
