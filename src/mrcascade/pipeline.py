@@ -25,6 +25,14 @@ from .testbed.rig import Testbed
 log = logging.getLogger(__name__)
 
 
+def _free_run_test_nrmse(errors: pd.DataFrame) -> float:
+    """The free-run test NRMSE of the free-run-trained network in a :func:`forward_errors` table."""
+    row = errors[
+        (errors["network"] == "free-run trained") & (errors["mode"] == "free-run") & (errors["part"] == "test")
+    ]
+    return float(row["nrmse"].iloc[0])
+
+
 def _write_json(obj: dict, path: str | os.PathLike) -> None:
     with atomic_write(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
@@ -143,13 +151,11 @@ def train_measured_forward(files: list[str], cfg: dict, model_out: str, errors_c
     ident = identify_forward(data, cfg)
     ident.free_run.save(model_out, data_fingerprint(ident.data.frame, ident.data.source))
     errors = forward_errors(ident)
-    test_free = errors[(errors["network"] == "free-run trained") & (errors["mode"] == "free-run")
-                       & (errors["part"] == "test")]  # fmt: skip
     tables.write_table(
         errors, errors_csv, errors_md, "Forward network trained on the measured damper: one-step and free-run errors",
         f"{len(ident.data.test_ids)} measured files, each at {1 / cfg['sample_time_s']:g} Hz; contiguous "
         f"{cfg['train_fraction']:.0%}/{1 - cfg['train_fraction']:.0%} split in {cfg['split_blocks']} blocks per "
-        f"file. Free-run test NRMSE {float(test_free['nrmse'].iloc[0]):.2%}.",
+        f"file. Free-run test NRMSE {_free_run_test_nrmse(errors):.2%}.",
     )  # fmt: skip
 
 
@@ -205,8 +211,6 @@ def train_forward_model(
                  label, r.epochs, r.wall_time_s, r.stop_reason, r.train_mse, r.val_mse)  # fmt: skip
     ident.free_run.save(model_out, data_fingerprint(ident.data.frame, ident.data.source))
     errors = forward_errors(ident)
-    test_free = errors[(errors["network"] == "free-run trained") & (errors["mode"] == "free-run")
-                       & (errors["part"] == "test")]  # fmt: skip
     tables.write_table(
         errors, errors_csv, errors_md, "Forward static network: one-step and free-run errors",
         f"{len(ident.data.test_ids)} sinusoidal tests at {1000 / cfg['decimate']:g} Hz (DAQ 1 kHz / "
@@ -214,7 +218,7 @@ def train_forward_model(
         f"{cfg['split_blocks']} blocks per test. Free run: each segment from its first measured force, then the "
         f"network's own output. The free-run training starts from the {ident.free_run_start.replace('_', '-')} "
         f"network (ERRATA.md, E15). The model is judged by the free-run test error "
-        f"(NRMSE {float(test_free['nrmse'].iloc[0]):.2%}).",
+        f"(NRMSE {_free_run_test_nrmse(errors):.2%}).",
     )  # fmt: skip
     tables.write_table(free_run_by_test(ident), by_test_csv)
     with atomic_write(predictions_out) as tmp:

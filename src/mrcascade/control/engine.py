@@ -45,6 +45,7 @@ from numba import njit, prange
 from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
+from ..identification.inverse import network4
 from ..identification.linear_block import SecondOrder
 from .triple_step import PlantModel, TripleStepLaw, error_poles, triple_step_update
 
@@ -169,14 +170,6 @@ def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesig
 _law_update = njit(cache=True)(triple_step_update)
 
 
-@njit(cache=True)
-def _net4(W1, b1, w2, b2, x0, x1, x2, x3):
-    out = b2
-    for j in range(W1.shape[0]):
-        out += w2[j] * math.tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
-    return out
-
-
 @njit(cache=True, parallel=True)
 def _closed_loop_kernel(
     n_factor, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
@@ -203,14 +196,14 @@ def _closed_loop_kernel(
                 u, u0, u1, u2 = yr[r, k], 0.0, 0.0, 0.0
             if k % n_factor == 0:
                 if inverse_net:
-                    raw = _net4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_prev)
+                    raw = network4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_prev)
                     i_now = min(max(raw, i_lo), i_hi)
                     saturated = i_now != raw
                 else:
                     i_now = cur[r, k]
                     saturated = False
                 i_prev = i_now
-                F = _net4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], F) if static_net else u
+                F = network4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], F) if static_net else u
             out[_Y, r, k] = y
             out[_YM, r, k] = ym
             out[_E, r, k] = yr[r, k] - y

@@ -422,7 +422,8 @@ def identify_inverse(
 
 
 @njit(cache=True)
-def _net(W1, b1, w2, b2, x0, x1, x2, x3):
+def network4(W1, b1, w2, b2, x0, x1, x2, x3):
+    """Output of a 4-input tanh network on normalised inputs (folded weights), compiled."""
     out = b2
     for j in range(W1.shape[0]):
         out += w2[j] * math.tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
@@ -439,7 +440,7 @@ def _inverse_free_run(offsets, x, v, F, i0, W1, b1, w2, b2, lo, hi, out):
     for j in range(offsets.shape[0] - 1):
         i_prev = _clip(i0[j], lo, hi)
         for k in range(offsets[j], offsets[j + 1]):
-            i_prev = _clip(_net(W1, b1, w2, b2, x[k], v[k], F[k], i_prev), lo, hi)
+            i_prev = _clip(network4(W1, b1, w2, b2, x[k], v[k], F[k], i_prev), lo, hi)
             out[k] = i_prev
 
 
@@ -631,8 +632,8 @@ def _track(offsets, x, v, Fd, i0, Wi1, bi1, wi2, bi2, Wf1, bf1, wf2, bf2, lo, hi
         i_prev = _clip(i0[j], lo, hi)
         F_prev = Fd[a]
         for k in range(a, offsets[j + 1]):
-            i_prev = _clip(_net(Wi1, bi1, wi2, bi2, x[k], v[k], Fd[k], i_prev), lo, hi)
-            F_prev = _net(Wf1, bf1, wf2, bf2, i_prev, x[k], v[k], F_prev)
+            i_prev = _clip(network4(Wi1, bi1, wi2, bi2, x[k], v[k], Fd[k], i_prev), lo, hi)
+            F_prev = network4(Wf1, bf1, wf2, bf2, i_prev, x[k], v[k], F_prev)
             current[k] = i_prev
             force[k] = F_prev
 
