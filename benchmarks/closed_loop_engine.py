@@ -1,7 +1,8 @@
 """Speed of the closed-loop engine.
 
 Prints, for the cascade (triple-step law, model observer, inverse and forward networks) at the
-configured control rate (10 kHz) with the networks at 200 Hz:
+configured control rate (10 kHz) with the networks at the configured model rate (DAQ 1 kHz /
+``identification.decimate``):
 
 (a) the wall time of a call and of its kernel (the call less the set-up time of a one-sample call),
     and the kernel's control steps per second, for one 10 s run, best of 3 after a warm-up call that
@@ -42,7 +43,7 @@ from mrcascade.identification.linear_block import SecondOrder
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "results" / "models"
-MODEL_RATE_HZ = 200.0
+DAQ_RATE_HZ = 1000.0
 
 
 def random_networks(q: int = 12, seed: int = 0) -> tuple[BPNetwork, BPNetwork]:
@@ -158,11 +159,12 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=16, help="runs in the batch")
     args = parser.parse_args()
 
-    cfg = load_config(args.config)["control"]
+    full = load_config(args.config)
+    cfg = full["control"]
     fwd, inv, linear, source = load_models()
     rate = float(cfg["rate_Hz"])
     dt = 1.0 / rate
-    n_factor = round(rate / MODEL_RATE_HZ)
+    n_factor = round(rate / (DAQ_RATE_HZ / full["identification"]["decimate"]))
     law = TripleStepLaw(plant=PlantModel.from_second_order(linear), gains=TripleStepGains.from_mapping(cfg["gains"]),
                         dt=dt, form=cfg["law"]["form"], output_gain=cfg["law"]["output_gain"])  # fmt: skip
 

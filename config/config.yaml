@@ -130,7 +130,7 @@ figures:
 identification:
   # Hammerstein model, Sections 2.2-3.1 (stage 2).
   data: room                 # data set the models are identified on (its sinusoidal tests)
-  decimate: 5                # model rate = DAQ rate / decimate: 200 Hz (ERRATA.md, E14)
+  decimate: 2                # model rate = DAQ rate / decimate: 500 Hz (ERRATA.md, E14)
   training_kinds: [sine]     # tests the forward network is trained on: sine (the paper), optionally current_steps (E20)
   train_fraction: 0.75       # share of each contiguous block used for training (paper: 75 %)
   split_blocks: 5            # contiguous blocks per test for the train/test split: not a divisor of the
@@ -147,6 +147,7 @@ identification:
       max_fail: 1000000      # no early stop: the free-run loss is judged on the test blocks afterwards
   hidden_study:              # the paper's trial of q = sqrt(m + g) + a (Section 2.2), same data and seed
     sizes: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+    decimate: 5              # the trial runs at 200 Hz to bound its run time (E18)
     free_run:                # free-run LM budget of each trial (one-step settings as forward.one_step)
       max_epochs: 80
       max_fail: 1000000
@@ -169,7 +170,7 @@ identification:
       max_epochs: 100
       max_fail: 1000000
   measured:                  # the same forward network trained on the measured calibration files
-    sample_time_s: 0.005     # every file is brought to the model rate, 200 Hz (E14), by keeping every n-th sample [s]
+    sample_time_s: 0.005     # every measured file is brought to 200 Hz (E14) by keeping every n-th sample [s]
   validation:                # Hammerstein validation (Section 2.3, Fig. 7)
     peak_speed_m_s: 0.131    # the tests at this peak piston speed, all currents [m/s]
 

@@ -304,14 +304,19 @@ def hammerstein_validation(
         out.to_parquet(tmp, index=False)
 
 
-def hidden_layer_trial(data_path: str, cfg: dict, free_run_settings: dict, n_hidden: int, out: str) -> None:
-    """Train the forward network with ``n_hidden`` neurons (the paper's trial of q); write its errors."""
+def hidden_layer_trial(
+    data_path: str, cfg: dict, free_run_settings: dict, decimate: int, n_hidden: int, out: str
+) -> None:  # fmt: skip
+    """Train the forward network with ``n_hidden`` neurons (the paper's trial of q) at the model rate
+    DAQ / ``decimate``; write its errors."""
     from .identification.forward import forward_errors, identify_forward
 
-    trial_cfg = {**cfg, "forward": {**cfg["forward"], "n_hidden": int(n_hidden), "free_run": free_run_settings}}
+    trial_cfg = {**cfg, "decimate": int(decimate),
+                 "forward": {**cfg["forward"], "n_hidden": int(n_hidden), "free_run": free_run_settings}}  # fmt: skip
     ident = identify_forward(read_parquet(data_path), trial_cfg)
     errors = forward_errors(ident)
     errors.insert(0, "n_hidden", int(n_hidden))
+    errors["model_rate_Hz"] = 1000.0 / int(decimate)
     # wall times go to the log only: tables must be identical from run to run
     log.info("q = %d: one-step %.1f s, 3-input %.1f s, free-run %.1f s", n_hidden, ident.one_step.wall_time_s,
              ident.static.wall_time_s, ident.free_run.wall_time_s)  # fmt: skip
@@ -327,6 +332,7 @@ def hidden_layer_study(trial_paths: list[str], csv: str, md: str) -> None:
                     for n, m in wide.columns]  # fmt: skip
     nmse = test[(test["network"] == "one-step trained") & (test["mode"] == "one-step")].set_index("n_hidden")
     wide["normalised_mse_one_step"] = nmse["normalised_mse"]
+    wide["model_rate_Hz"] = trials.groupby("n_hidden")["model_rate_Hz"].first()
     wide = wide.reset_index().sort_values("n_hidden")
     best = int(wide.loc[wide["nrmse_free_run_trained_free_run"].idxmin(), "n_hidden"])
     tables.write_table(

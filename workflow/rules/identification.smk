@@ -65,6 +65,7 @@ rule hidden_layer_trial:
     params:
         identification=FORWARD_SETTINGS,
         free_run=config["identification"]["hidden_study"]["free_run"],
+        decimate=config["identification"]["hidden_study"]["decimate"],
     wildcard_constraints:
         q=r"\d+",
     conda:

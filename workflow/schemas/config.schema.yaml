@@ -233,9 +233,10 @@ properties:
       hidden_study:
         type: object
         additionalProperties: false
-        required: [sizes, free_run]
+        required: [sizes, decimate, free_run]
         properties:
           sizes: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 200}}
+          decimate: {type: integer, minimum: 1, maximum: 100}
           free_run: {$ref: "#/$defs/lm_settings"}
       linear_block:
         type: object

@@ -6,6 +6,7 @@ hidden_layer_trial(
     snakemake.input.data,
     snakemake.params.identification,
     snakemake.params.free_run,
+    snakemake.params.decimate,
     int(snakemake.wildcards.q),
     snakemake.output[0],
 )

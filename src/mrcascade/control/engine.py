@@ -1,7 +1,7 @@
 """Multi-rate closed-loop simulation of the cascaded controller (Sections 3-4), one batched numba kernel.
 
 Two rates: the control rate ``dt_c`` (the triple-step law, the linear block, the observer) and the model
-rate ``dt_m = N dt_c`` at which the networks were trained (200 Hz: ``dt_m`` = 5 ms).  At every control
+rate ``dt_m = N dt_c`` at which the networks were trained (500 Hz by default: ``dt_m`` = 2 ms).  At every control
 step ``k`` of a run::
 
     y_k      = c x1_k,  y_meas_k = y_k + noise_k                       (plant output, measurement)
