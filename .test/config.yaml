@@ -17,6 +17,7 @@ protocol:
   heating:
     duration_s: 20.0
 identification:
+  decimate: 5                 # networks at 200 Hz: a quarter of the default's training time
   forward:
     free_run:
       max_epochs: 3
