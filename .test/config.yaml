@@ -19,9 +19,13 @@ protocol:
 identification:
   decimate: 5                 # networks at 200 Hz: a quarter of the default's training time
   forward:
+    one_step:
+      max_epochs: 30
     free_run:
       max_epochs: 3
   inverse:
+    one_step:
+      max_epochs: 30
     free_run:
       max_epochs: 3
   hidden_study:
