@@ -188,6 +188,29 @@ control:
     duration_s: 1.0
     settle_s: 0.4            # the error is measured after this time [s]
 
+simulation:
+  # Section 4: force tracking on the identified Hammerstein model (ERRATA.md, E22-E24).
+  network_update: delay_line   # networks at every control step, memory inputs one model period back; or hold (E22)
+  band_limit: true             # clip the inverse network's input to the force band the damper can reach (E22)
+  observer_pole_factor: 2.0    # observer poles = this x the law's two fast error poles [-]
+  current_range_A: [0.0, 1.0]  # admissible coil current [A]
+  percent_base_N: 2500.0       # Table 2's percentage = max error / this (the paper's 2.5 kN amplitude) [N] (E24)
+  noise_N: 5.0                 # force-sensor noise of the noisy variant, standard deviation [N] (the testbed's)
+  record_every: 5              # the five-frequency time series and every recording keep every n-th sample [-]
+  motion:                      # piston motion that makes the references achievable (E23)
+    peak_speed_m_s: 0.262      # speed at the largest positive reference: a Table 1 speed; 1 A reaches ~2.9 kN [m/s]
+    max_stroke_m: 0.05         # the motion is scaled down to stay within the trained stroke (~52 mm) [m]
+    leads_ms: [0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0]   # candidate velocity leads [ms]
+  references:                  # Table 2's signals: kind, parameters, run length and start of the measures [s]
+    fig11: {kind: sine, amplitude_N: 2500.0, frequency_Hz: 5.0, duration_s: 2.0, settle_s: 1.0}
+    fig12: {kind: composite, offset_N: 1000.0, amplitude_N: 2000.0, frequencies_Hz: [0.5, 3.0], duration_s: 4.0,
+            settle_s: 2.0}
+  five_frequency:              # the sinusoidal reference at several frequencies, cascade against OLC-IM
+    frequencies_Hz: [0.5, 1.0, 2.5, 5.0, 10.0]
+    amplitude_N: 2500.0
+    cycles: 4                  # run length [cycles]
+    settle_cycles: 2           # the measures start after this many cycles [cycles]
+
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.
   views:
@@ -199,4 +222,11 @@ recordings:
   identification_views:      # views of the identification recordings (channels absent from a file are skipped)
     "Force (N)": [force_N, one_step_N, free_run_N, static_N, hammerstein_N, desired_N]
     "Current (A)": [current_A, current_true_A, current_cmd_A]
+    "Piston": [displacement_m, velocity_m_s]
+  simulation_views:          # views of the simulation recordings
+    "Force (N)": [force_ref_N, force_N, force_meas_N, band_low_N, band_high_N]
+    "Error (N)": [error_N]
+    "Law (N)": [u0_N, u1_N, u2_N, u_N, static_force_N]
+    "Current (A)": [current_A]
+    "States": [x1_hat_Ns2, x2_hat_Ns]
     "Piston": [displacement_m, velocity_m_s]

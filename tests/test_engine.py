@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy import linalg
 
-from mrcascade.control.engine import OUTPUTS, observer_gain, simulate_closed_loop
+from mrcascade.control.engine import OUTPUTS, observer_gain, simulate_closed_loop, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
 from mrcascade.identification.hammerstein import HammersteinModel
@@ -50,8 +50,13 @@ def _excitation(n, dt, n_runs=1, seed=0, noise=5.0):
     }  # fmt: skip
 
 
-def _reference_loop(fwd, inv, law, n_factor, ex, controller, observer, force0, current0, factor=2.0):
-    """The closed loop of one run, step by step in Python."""
+def _reference_loop(fwd, inv, law, n_factor, ex, controller, observer, force0, current0, factor=2.0,
+                    update="hold", band=False):  # fmt: skip
+    """The closed loop of one run, step by step in Python.
+
+    ``update="hold"``: the networks run at the model samples and their outputs are held; ``"delay_line"``:
+    they run at every step, their memory inputs taken from a Python list of the last ``n_factor`` outputs.
+    ``band``: a desired force outside the forward network's forces at 0 and 1 A gets the nearer end current."""
     A = np.array([[0.0, 1.0], [PLANT.a, PLANT.b]])
     M = np.zeros((3, 3))
     M[:2, :2], M[1, 2] = A * law.dt, law.dt
@@ -62,6 +67,7 @@ def _reference_loop(fwd, inv, law, n_factor, ex, controller, observer, force0, c
     x = np.array([-force0 / PLANT.a, 0.0])
     xh = x.copy()
     F, i_prev, sat = force0, current0, False
+    f_hist, i_hist = [force0] * n_factor, [current0] * n_factor  # outputs n_factor steps back come first
     n = ex["y_ref_N"].shape[1]
     yr, dyr, ddyr = (ex[k][0] for k in ("y_ref_N", "dy_ref_N_s", "ddy_ref_N_s2"))
     xm, vm, noise = ex["displacement_m"][0], ex["velocity_m_s"][0], ex["noise_N"][0]
@@ -76,11 +82,18 @@ def _reference_loop(fwd, inv, law, n_factor, ex, controller, observer, force0, c
             u, u0, u1, u2 = out.u, out.u0, out.u1, out.u2
         else:
             u, u0, u1, u2 = yr[k], 0.0, 0.0, 0.0
-        if k % n_factor == 0:
-            raw = inv.predict_sample(np.array([xm[k], vm[k], u, i_prev]))
-            i_prev = min(max(raw, 0.0), 1.0)
-            sat = i_prev != raw
-            F = fwd.predict_sample(np.array([i_prev, xm[k], vm[k], F]))
+        if update == "delay_line" or k % n_factor == 0:
+            f_last, i_last = (f_hist[0], i_hist[0]) if update == "delay_line" else (F, i_prev)
+            ends = [fwd.predict_sample(np.array([i, xm[k], vm[k], f_last])) for i in (0.0, 1.0)] if band else []
+            if band and (u <= min(ends) or u >= max(ends)):
+                # the end current whose force is nearer the (unreachable) desired force
+                i_prev, sat = (0.0, 1.0)[int(np.argmin([abs(u - f) for f in ends]))], True
+            else:
+                raw = inv.predict_sample(np.array([xm[k], vm[k], u, i_last]))
+                i_prev = min(max(raw, 0.0), 1.0)
+                sat = i_prev != raw
+            F = fwd.predict_sample(np.array([i_prev, xm[k], vm[k], f_last]))
+            f_hist, i_hist = [*f_hist[1:], F], [*i_hist[1:], i_prev]
         rows.append((y, ym, yr[k] - y, u0, u1, u2, u, i_prev, F, s[0], s[1]))
         xh = Ad @ xh + Bd * F + L * (ym - C @ xh)
         x = Ad @ x + Bd * F
@@ -89,18 +102,24 @@ def _reference_loop(fwd, inv, law, n_factor, ex, controller, observer, force0, c
 
 @pytest.mark.parametrize("controller", ["cascade", "olc_im"])
 @pytest.mark.parametrize("observer", ["model", "exact"])
-def test_kernel_equals_a_per_step_python_loop(random_frame, random_net, controller, observer):
+@pytest.mark.parametrize(("update", "band"), [("hold", False), ("delay_line", False), ("delay_line", True)])
+def test_kernel_equals_a_per_step_python_loop(random_frame, random_net, controller, observer, update, band):
     fwd, inv, law = random_net(random_frame(), q=5, seed=3), _inverse_net(), _law()
     ex = _excitation(600, law.dt, seed=4)
     res = simulate_closed_loop(fwd, inv, LINEAR, law, 5, **ex, force0_N=120.0, current0_A=0.4,
-                               controller=controller, observer=observer)  # fmt: skip
-    ref = _reference_loop(fwd, inv, law, 5, ex, controller, observer, 120.0, 0.4)
+                               controller=controller, observer=observer, network_update=update,
+                               band_limit=band)  # fmt: skip
+    ref = _reference_loop(fwd, inv, law, 5, ex, controller, observer, 120.0, 0.4, update=update, band=band)
     for k, name in enumerate(OUTPUTS):
         got = getattr(res, name)[0]
         np.testing.assert_allclose(got, ref[k], rtol=1e-9, atol=1e-9 * np.abs(ref[k]).max(), err_msg=name)
-    if controller == "cascade":
-        assert 0 < np.mean(res.current[0] == 1.0) + np.mean(res.current[0] == 0.0) < 1  # some saturation
-    assert np.all(res.force[0].reshape(-1, 5) == res.force[0, ::5, None])  # held between model samples
+    at_end = np.mean(res.current[0] == 1.0) + np.mean(res.current[0] == 0.0)
+    if controller == "cascade" and not band:
+        assert 0 < at_end < 1  # some saturation
+    if band:
+        assert at_end > 0  # the band's edges were reached (random networks: a narrow band)
+    held = np.all(res.force[0].reshape(-1, 5) == res.force[0, ::5, None])
+    assert held == (update == "hold")  # held between model samples, or updated at every step
 
 
 def test_open_loop_plant_equals_the_hammerstein_static_block_and_a_zoh_linear_block(random_frame, random_net):
@@ -191,3 +210,22 @@ def test_invalid_arguments_are_rejected(random_frame, random_net):
         simulate_closed_loop(fwd, inv, LINEAR, law, 5, **{**ex, "dy_ref_N_s": None})
     with pytest.raises(ValueError, match="observer"):
         simulate_closed_loop(fwd, inv, LINEAR, law, 5, **ex, observer="kalman")
+
+
+def test_observer_converges_from_a_wrong_state():
+    """The predictor observer of the engine, started at zero while the plant is loaded, converges to the
+    plant's states at the designed rate: the estimation error is (Ad - L c)^k e0."""
+    law = _law()
+    design = observer_gain(law, 2.0)
+    Ad, Bd = zoh_matrices(PLANT, law.dt)
+    C = np.array([PLANT.c, 0.0])
+    x, xh = np.array([-800.0 / PLANT.a, 0.3]), np.zeros(2)
+    e0 = x - xh
+    M = Ad - np.outer(design.gain, C)
+    for k in range(1, 201):
+        F = 800.0 + 300.0 * np.sin(2 * np.pi * 5.0 * k * law.dt)
+        y = C @ x
+        xh = Ad @ xh + Bd * F + design.gain * (y - C @ xh)
+        x = Ad @ x + Bd * F
+        np.testing.assert_allclose(x - xh, np.linalg.matrix_power(M, k) @ e0, atol=1e-9 * np.abs(e0).max())
+    assert abs(C @ (x - xh)) < 1e-6 * abs(C @ e0)  # 20 ms: well below a micro-fraction of the start error

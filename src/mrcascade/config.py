@@ -73,6 +73,23 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     ]
     if missing:
         raise ConfigError(f"config key figures.fig02_currents_A: {missing} not in protocol.sine.currents_A")
+    sim = config["simulation"]
+    i_lo, i_hi = sim["current_range_A"]
+    if i_lo >= i_hi:
+        raise ConfigError("config key simulation.current_range_A: the first (lowest current) must be below the second")
+    for name, ref in sim["references"].items():
+        if ref["settle_s"] >= ref["duration_s"]:
+            raise ConfigError(f"config key simulation.references.{name}.settle_s: must be below its duration_s")
+    ff = sim["five_frequency"]
+    if ff["settle_cycles"] >= ff["cycles"]:
+        raise ConfigError("config key simulation.five_frequency.settle_cycles: must be below its cycles")
+    model_dt = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
+    steps = model_dt * config["control"]["rate_Hz"]
+    if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+        raise ConfigError(
+            f"config key control.rate_Hz: the model sample time {model_dt:g} s (identification.decimate / "
+            "testbed.sensors.rate_Hz) must be a whole number of control steps"
+        )
     return config
 
 

@@ -204,3 +204,44 @@ def fig09(pred: pd.DataFrame, test_id: str, paths: Sequence[str]) -> None:
     ax_i.set(xlabel="Time / s", ylabel="Current / A", title="(c) Current")
     ax_i.legend(fontsize="small", loc="upper right")
     save(fig, paths)
+
+
+def tracking(series: pd.DataFrame, signal: str, title: str, paths: Sequence[str]) -> None:
+    """Figs. 11-12: desired and output force of the cascade, and the tracking error.
+
+    Panel (a) also shades the force band the damper can reach along the piston motion; panel (b) shows
+    the open-loop inverse model's error (OLC-IM) beside the cascade's.
+    """
+    runs = {c: series[series["test_id"] == f"{signal}/{c}"] for c in ("cascade", "olc_im")}
+    if runs["cascade"].empty:
+        raise ValueError(f"no cascade run of signal {signal!r}")
+    cas = runs["cascade"]
+    t = cas["time_s"].to_numpy()
+    fig, (ax_f, ax_e) = plt.subplots(2, 1, figsize=(8.0, 5.5), sharex=True, layout="constrained")
+    ax_f.fill_between(t, cas["band_low_N"] * 1e-3, cas["band_high_N"] * 1e-3, color="0.9", lw=0,
+                      label="achievable (0-1 A)")  # fmt: skip
+    ax_f.plot(t, cas["force_ref_N"] * 1e-3, color="C3", lw=1.2, label="desired")
+    ax_f.plot(t, cas["force_N"] * 1e-3, color="C0", lw=1.2, ls=":", label="cascaded control")
+    ax_f.set(ylabel="Damping force / kN", title=f"(a) {title}")
+    ax_f.legend(fontsize="small", loc="upper right", ncols=3)
+    if not runs["olc_im"].empty:
+        ax_e.plot(t, runs["olc_im"]["error_N"] * 1e-3, color="0.6", lw=0.8, label="OLC-IM")
+    ax_e.plot(t, cas["error_N"] * 1e-3, color="C0", lw=1.0, label="cascaded control")
+    ax_e.set(xlabel="Time / s", ylabel="Error / kN", title="(b) Tracking error")
+    ax_e.legend(fontsize="small", loc="upper right")
+    save(fig, paths)
+
+
+def five_frequency(table: pd.DataFrame, paths: Sequence[str]) -> None:
+    """Max error, error percentage and MSE of the sinusoidal reference against frequency, per controller."""
+    fig, axes = plt.subplots(1, 3, figsize=(10.0, 3.4), layout="constrained")
+    labels = {"cascade": "cascaded control", "olc_im": "OLC-IM"}
+    for c, sel in table.groupby("controller", sort=False):
+        sel = sel.sort_values("frequency_Hz")
+        for ax, col in zip(axes, ("max_error_kN", "error_pct", "mse_kN2"), strict=True):
+            ax.plot(sel["frequency_Hz"], sel[col], marker="o", label=labels.get(c, c))
+    for ax, ylabel in zip(axes, ("Max error / kN", "Error percentage / %", "MSE / kN$^2$"), strict=True):
+        ax.set(xscale="log", xlabel="Reference frequency / Hz", ylabel=ylabel)
+    axes[2].set_yscale("log")
+    axes[0].legend(fontsize="small")
+    save(fig, paths)

@@ -440,3 +440,142 @@ def controller_analysis(
         f"{study_cfg['reference_amplitude_N']:g} N at {study_cfg['reference_frequency_Hz']:g} Hz from rest, error "
         f"after {study_cfg['settle_s']:g} s; zero-order hold, exact states. Unstable rates have no error.",
     )  # fmt: skip
+
+
+def _tracking_setup(forward_path: str, inverse_path: str, linear_path: str, control_cfg: dict, sim_cfg: dict,
+                    model_sample_time_s: float):  # fmt: skip
+    from .control.section4 import TrackingSetup
+    from .control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
+    from .identification.bpnet import BPNetwork
+    from .identification.hammerstein import load_linear_block
+
+    linear = load_linear_block(linear_path)
+    dt = 1.0 / float(control_cfg["rate_Hz"])
+    factor = model_sample_time_s / dt
+    if abs(factor - round(factor)) > 1e-6 or round(factor) < 1:
+        raise ValueError(
+            f"control.rate_Hz = {control_cfg['rate_Hz']} Hz: the model sample time {model_sample_time_s} s "
+            "must be a whole number of control steps"
+        )
+    law = TripleStepLaw(
+        plant=PlantModel.from_second_order(linear),
+        gains=TripleStepGains.from_mapping(control_cfg["gains"]),
+        dt=dt,
+        form=control_cfg["law"]["form"],
+        output_gain=control_cfg["law"]["output_gain"],
+    )
+    return TrackingSetup(BPNetwork.load(forward_path), BPNetwork.load(inverse_path), linear, law, round(factor),
+                         sim_cfg)  # fmt: skip
+
+
+def section4_simulation(
+    forward_path: str, inverse_path: str, linear_path: str, reference_path: str, control_cfg: dict, sim_cfg: dict,
+    model_sample_time_s: float, seed: int, table2_csv: str, table2_md: str, motion_csv: str, motion_md: str,
+    variants_csv: str, variants_md: str, series_out: str,
+) -> None:  # fmt: skip
+    """Table 2: the paper's two references tracked on the Hammerstein model by the cascade and by OLC-IM,
+    with the piston motion chosen per reference, the cascade's variants and every time series."""
+    from .control.section4 import track_reference, variant_rows
+
+    setup = _tracking_setup(forward_path, inverse_path, linear_path, control_cfg, sim_cfg, model_sample_time_s)
+    ref = tables.read_reference_values(reference_path)
+    base = float(sim_cfg["percent_base_N"])
+    rows, candidates, variants, frames = [], [], [], []
+    for signal, spec in sim_cfg["references"].items():
+        cases, cand = track_reference(setup, signal, spec, spec["duration_s"], spec["settle_s"])
+        chosen = cand[cand["chosen"]].iloc[0]
+        log.info("%s: lead %.1f ms, reference outside the band on %.2f %% of the window", signal,
+                 chosen["lead_ms"], chosen["outside_band_pct"])  # fmt: skip
+        candidates.append(cand)
+        for case in cases:
+            m = case.metrics(base)
+            row = {"signal": signal, "controller": case.controller, **m}
+            if case.controller == "cascade":
+                row.update({
+                    "paper_max_error_kN": tables.reference(ref, f"table2_{signal}_max_error"),
+                    "paper_error_pct": tables.reference(ref, f"table2_{signal}_error_pct"),
+                    "paper_mse_kN2": tables.reference(ref, f"table2_{signal}_mse"),
+                })  # fmt: skip
+            rows.append(row)
+            frames.append(case.frame())
+        variants += variant_rows(setup, cases[0], spec, float(sim_cfg["noise_N"]), seed)
+    table = pd.DataFrame(rows)
+    for q in ("max_error_kN", "mse_kN2"):
+        table[f"ratio_{q}"] = table[q] / table[f"paper_{q}"]
+    log.info("Table 2:\n%s", table.to_string())
+    opts = setup.engine_options
+    tables.write_table(
+        table, table2_csv, table2_md, "Table 2: force tracking on the Hammerstein model",
+        f"Plant: the identified Hammerstein model; control rate {control_cfg['rate_Hz']:g} Hz, networks updated "
+        f"'{opts['network_update']}', band limit {opts['band_limit']} (ERRATA.md, E22). Measures after each "
+        f"reference's settle time; error_pct = max error / {base:g} N (E24). outside_band_pct: share of those "
+        "samples where no current in the range could produce the reference along the chosen piston motion "
+        "(E23); max_error_in_band_kN: the largest error on the other samples. Paper values beside the cascade.",
+    )  # fmt: skip
+    tables.write_table(
+        pd.concat(candidates, ignore_index=True), motion_csv, motion_md, "Piston motion of the Section 4 runs",
+        "Velocity proportional to the reference, earlier by the lead; the chosen lead has the smallest share of "
+        "samples outside the achievable force band (ERRATA.md, E23).",
+    )  # fmt: skip
+    tables.write_table(
+        pd.DataFrame(variants), variants_csv, variants_md, "The cascade on the Table 2 references, one option changed",
+        "default: as Table 2. exact states: the plant's states instead of the observer's. sensor noise: white "
+        "Gaussian noise on the measured force. no band limit: the inverse network fed the law's output as is. "
+        "networks held: networks evaluated at the model rate only, outputs held (ERRATA.md, E22). NaN: diverged.",
+    )  # fmt: skip
+    with atomic_write(series_out) as tmp:
+        pd.concat(frames, ignore_index=True).to_parquet(tmp, index=False)
+
+
+def five_frequency_study(
+    forward_path: str, inverse_path: str, linear_path: str, control_cfg: dict, sim_cfg: dict,
+    model_sample_time_s: float, csv: str, md: str, series_out: str,
+) -> None:  # fmt: skip
+    """The sinusoidal reference at several frequencies, cascade against OLC-IM (every run one engine call)."""
+    from .control.section4 import track_reference
+
+    setup = _tracking_setup(forward_path, inverse_path, linear_path, control_cfg, sim_cfg, model_sample_time_s)
+    study = sim_cfg["five_frequency"]
+    base = float(sim_cfg["percent_base_N"])
+    keep = int(sim_cfg["record_every"])
+    rows, frames = [], []
+    for f in study["frequencies_Hz"]:
+        spec = {"kind": "sine", "amplitude_N": float(study["amplitude_N"]), "frequency_Hz": float(f)}
+        cases, cand = track_reference(setup, f"sine_{f:g}Hz", spec, study["cycles"] / f, study["settle_cycles"] / f)
+        chosen = cand[cand["chosen"]].iloc[0]
+        for case in cases:
+            rows.append({"frequency_Hz": float(f), "controller": case.controller, **case.metrics(base),
+                         "lead_ms": chosen["lead_ms"], "peak_speed_m_s": case.motion.peak_speed_m_s,
+                         "stroke_mm": 1e3 * case.motion.stroke_m})  # fmt: skip
+            frames.append(case.frame().iloc[::keep])
+    table = pd.DataFrame(rows)
+    log.info("five-frequency study:\n%s", table.to_string())
+    tables.write_table(
+        table, csv, md, "Sinusoidal reference at several frequencies: cascade and OLC-IM",
+        f"Amplitude {study['amplitude_N']:g} N, {study['cycles']} cycles, measured over the last "
+        f"{study['cycles'] - study['settle_cycles']}; piston motion chosen per frequency as in Table 2 (ERRATA.md, "
+        "E23); at low frequencies the stroke limit lowers the piston speed and with it the achievable force.",
+    )  # fmt: skip
+    with atomic_write(series_out) as tmp:
+        pd.concat(frames, ignore_index=True).to_parquet(tmp, index=False)
+
+
+def fig_tracking(series_path: str, signal: str, title: str, paths: list[str]) -> None:
+    figures.tracking(pd.read_parquet(series_path), signal, title, paths)
+
+
+def fig_five_frequency(table_path: str, paths: list[str]) -> None:
+    figures.five_frequency(pd.read_csv(table_path), paths)
+
+
+def record_simulation(path: str, views: dict, sample_time_s: float, out: str) -> None:
+    """Write simulation time series (long format, ``test_id`` per run) to a rerun recording, thinned to
+    about ``sample_time_s`` [s] per sample (every n-th sample; n = 1 when the file is already that coarse)."""
+    frame = pd.read_parquet(path)
+    dt = float(frame.groupby("test_id", sort=False)["time_s"].apply(lambda t: t.diff().median()).min())
+    every = max(1, round(sample_time_s / dt))
+    frame = frame[frame.groupby("test_id", sort=False).cumcount() % every == 0]
+    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
+    present = {title: cols for title, cols in present.items() if cols}
+    log.info("%s: every %d-th sample of %d runs", path, every, frame["test_id"].nunique())
+    write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)

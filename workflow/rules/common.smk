@@ -56,6 +56,13 @@ def all_targets():
         "paper_figs/fig09.pdf",
         "results/tables/controller_poles.csv",
         "results/tables/control_rate.csv",
+        "results/tables/table2.csv",
+        "results/tables/section4_variants.csv",
+        "results/tables/five_frequency.csv",
+        "paper_figs/fig11.pdf",
+        "paper_figs/fig12.pdf",
+        "results/figures/five_frequency.png",
+        *expand("results/recordings/simulation_{name}.rrd", name=["section4", "five_frequency"]),
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
@@ -76,3 +83,10 @@ MEASURED_FORWARD_SETTINGS = {
     "sample_time_s": config["identification"]["measured"]["sample_time_s"],
 }
 HIDDEN_SIZES = config["identification"]["hidden_study"]["sizes"]
+MODEL_SAMPLE_TIME_S = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
+CONTROL_SETTINGS = subset(config["control"], "gains", "law", "rate_Hz")
+_SIMULATION_COMMON = ("network_update", "band_limit", "observer_pole_factor", "current_range_A", "percent_base_N",
+                      "motion")  # fmt: skip
+SECTION4_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references")
+FIVE_FREQUENCY_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "record_every", "five_frequency")
+RECORDING_SAMPLE_TIME_S = config["simulation"]["record_every"] / config["control"]["rate_Hz"]

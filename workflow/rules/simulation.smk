@@ -1,5 +1,6 @@
-# Stage 3: the cascaded controller and the Section 4 simulations. So far: linear analysis of the
-# triple-step law on the identified linear block (its poles, and the effect of the control rate).
+# Stage 3: the cascaded controller and the Section 4 simulations: linear analysis of the
+# triple-step law on the identified linear block (its poles, the effect of the control rate), then Table 2,
+# Figs. 11-12 and the five-frequency study on the Hammerstein model, with their recordings.
 
 
 rule controller_analysis:
@@ -26,3 +27,147 @@ rule controller_analysis:
         runtime=5,
     script:
         "../scripts/controller_analysis.py"
+
+
+rule section4_simulation:
+    input:
+        forward="results/models/forward.npz",
+        inverse="results/models/inverse.npz",
+        linear="results/models/linear_block.json",
+        reference="resources/reference_values.csv",
+    output:
+        table2=report("results/tables/table2.csv", caption="../report/table2.rst", category="Simulation"),
+        table2_md="results/tables/table2.md",
+        motion=report(
+            "results/tables/section4_motion.csv", caption="../report/section4_motion.rst", category="Simulation"
+        ),
+        motion_md="results/tables/section4_motion.md",
+        variants=report(
+            "results/tables/section4_variants.csv", caption="../report/section4_variants.rst", category="Simulation"
+        ),
+        variants_md="results/tables/section4_variants.md",
+        series="results/simulation/section4.parquet",
+    log:
+        "logs/simulation/section4_simulation.log",
+    params:
+        control=CONTROL_SETTINGS,
+        simulation=SECTION4_SETTINGS,
+        model_sample_time_s=MODEL_SAMPLE_TIME_S,
+        seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/section4_simulation.py"
+
+
+rule five_frequency_study:
+    input:
+        forward="results/models/forward.npz",
+        inverse="results/models/inverse.npz",
+        linear="results/models/linear_block.json",
+    output:
+        table=report(
+            "results/tables/five_frequency.csv", caption="../report/five_frequency.rst", category="Simulation"
+        ),
+        table_md="results/tables/five_frequency.md",
+        series="results/simulation/five_frequency.parquet",
+    log:
+        "logs/simulation/five_frequency_study.log",
+    params:
+        control=CONTROL_SETTINGS,
+        simulation=FIVE_FREQUENCY_SETTINGS,
+        model_sample_time_s=MODEL_SAMPLE_TIME_S,
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/five_frequency_study.py"
+
+
+rule fig11:
+    input:
+        "results/simulation/section4.parquet",
+    output:
+        pdf="paper_figs/fig11.pdf",
+        png=report("paper_figs/fig11.png", caption="../report/fig11.rst", category="Figures"),
+    log:
+        "logs/figures/fig11.log",
+    params:
+        signal="fig11",
+        title="y* = 2.5 sin(2π·5 t) kN",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_tracking.py"
+
+
+rule fig12:
+    input:
+        "results/simulation/section4.parquet",
+    output:
+        pdf="paper_figs/fig12.pdf",
+        png=report("paper_figs/fig12.png", caption="../report/fig12.rst", category="Figures"),
+    log:
+        "logs/figures/fig12.log",
+    params:
+        signal="fig12",
+        title="y* = 1 − 2 sin(2 − cos(2π·0.5 t) − cos(2π·3 t)) kN",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_tracking.py"
+
+
+rule fig_five_frequency:
+    input:
+        "results/tables/five_frequency.csv",
+    output:
+        pdf="results/figures/five_frequency.pdf",
+        png=report("results/figures/five_frequency.png", caption="../report/fig_five_frequency.rst", category="Figures"),
+    log:
+        "logs/figures/five_frequency.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_five_frequency.py"
+
+
+rule record_simulation:
+    input:
+        "results/simulation/{name}.parquet",
+    output:
+        "results/recordings/simulation_{name}.rrd",
+    log:
+        "logs/recordings/simulation_{name}.log",
+    params:
+        views=config["recordings"]["simulation_views"],
+        sample_time_s=RECORDING_SAMPLE_TIME_S,
+    wildcard_constraints:
+        name="section4|five_frequency",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=5,
+    script:
+        "../scripts/record_simulation.py"

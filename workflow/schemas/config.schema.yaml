@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
-           recordings]
+           simulation, recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -307,16 +307,69 @@ properties:
           duration_s: {type: number, exclusiveMinimum: 0, maximum: 100}
           settle_s: {$ref: "#/$defs/nonnegative"}
 
+  simulation:
+    type: object
+    additionalProperties: false
+    required: [network_update, band_limit, observer_pole_factor, current_range_A, percent_base_N, noise_N,
+               record_every, motion, references, five_frequency]
+    properties:
+      network_update: {enum: [delay_line, hold]}
+      band_limit: {type: boolean}
+      observer_pole_factor: {type: number, exclusiveMinimum: 0, maximum: 20}
+      current_range_A: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/current"}}
+      percent_base_N: {$ref: "#/$defs/positive"}
+      noise_N: {$ref: "#/$defs/nonnegative"}
+      record_every: {type: integer, minimum: 1, maximum: 1000}
+      motion:
+        type: object
+        additionalProperties: false
+        required: [peak_speed_m_s, max_stroke_m, leads_ms]
+        properties:
+          peak_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
+          max_stroke_m: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+          leads_ms: {type: array, minItems: 1, items: {type: number, minimum: 0, maximum: 1000}}
+      references:
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: object
+          required: [kind, amplitude_N, duration_s, settle_s]
+          properties:
+            kind: {enum: [sine, composite]}
+            amplitude_N: {$ref: "#/$defs/positive"}
+            frequency_Hz: {$ref: "#/$defs/frequency"}
+            offset_N: {type: number}
+            frequencies_Hz: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/frequency"}}
+            duration_s: {type: number, exclusiveMinimum: 0, maximum: 100}
+            settle_s: {$ref: "#/$defs/nonnegative"}
+          additionalProperties: false
+          if: {properties: {kind: {const: sine}}}
+          then: {required: [frequency_Hz]}
+          else: {required: [offset_N, frequencies_Hz]}
+      five_frequency:
+        type: object
+        additionalProperties: false
+        required: [frequencies_Hz, amplitude_N, cycles, settle_cycles]
+        properties:
+          frequencies_Hz: {type: array, minItems: 1, items: {$ref: "#/$defs/frequency"}}
+          amplitude_N: {$ref: "#/$defs/positive"}
+          cycles: {type: number, exclusiveMinimum: 0, maximum: 100}
+          settle_cycles: {$ref: "#/$defs/nonnegative"}
+
   recordings:
     type: object
     additionalProperties: false
-    required: [views, identification_views]
+    required: [views, identification_views, simulation_views]
     properties:
       views:
         type: object
         minProperties: 1
         additionalProperties: {type: array, minItems: 1, items: {type: string}}
       identification_views:
+        type: object
+        minProperties: 1
+        additionalProperties: {type: array, minItems: 1, items: {type: string}}
+      simulation_views:
         type: object
         minProperties: 1
         additionalProperties: {type: array, minItems: 1, items: {type: string}}

@@ -16,7 +16,16 @@ step ``k`` of a run::
     x_{k+1}     = Ad x_k + Bd F                                        (linear block, exact ZOH at dt_c)
     x_hat_{k+1} = Ad' x_hat_k + Bd' F_hat + L (y_meas_k - c' x1_hat_k)  (observer="model")
 
-``i`` and ``F`` are held (zero-order hold) from one model sample to the next.  The law at step ``k``
+With ``network_update="hold"``, ``i`` and ``F`` are held (zero-order hold) from one model sample to
+the next.  With ``network_update="delay_line"`` both networks run at every control step, and their
+memory inputs (``i_prev`` of the inverse, ``F_prev`` of the forward network) are their own outputs one
+model period (``N`` steps) earlier: ``N`` interleaved copies of the trained model-rate recursion, so the
+networks keep the dynamics they were trained with and the actuator has no hold delay (ERRATA.md, E22).
+With ``band_limit=True`` the desired force is first compared with the band the forward network can
+produce at this sample, ``[min, max]`` of ``N_fwd(i_min | i_max, x_k, v_k, F_prev)``: a force at or beyond
+an edge of the band (of the wrong sign, or beyond the current range) gets the end current of that edge
+directly, instead of whatever the inverse network extrapolates to, and counts as saturation for the
+law; a force inside the band goes to the inverse network.  The law at step ``k``
 sees the saturation flag of the last model sample, i.e. of the current being applied.  The linear
 block uses the plant's :class:`~mrcascade.identification.linear_block.SecondOrder`; the observer
 (``Ad'``, ``Bd'``, ``c'``) uses the controller's model ``law.plant``, and its force estimate
@@ -66,11 +75,13 @@ Controller = Literal["cascade", "olc_im"]
 InverseMode = Literal["network", "none"]
 Observer = Literal["model", "exact"]
 StaticMode = Literal["network", "pass"]
+NetworkUpdate = Literal["hold", "delay_line"]
 
 CONTROLLERS: tuple[str, ...] = ("cascade", "olc_im")
 INVERSE_MODES: tuple[str, ...] = ("network", "none")
 OBSERVERS: tuple[str, ...] = ("model", "exact")
 STATIC_MODES: tuple[str, ...] = ("network", "pass")
+NETWORK_UPDATES: tuple[str, ...] = ("hold", "delay_line")
 
 # Rows of the kernel's output array, in this order.
 OUTPUTS: tuple[str, ...] = ("y", "y_meas", "e", "u0", "u1", "u2", "u", "current", "force", "x1_hat", "x2_hat")
@@ -172,7 +183,7 @@ _law_update = njit(cache=True)(triple_step_update)
 
 @njit(cache=True, parallel=True)
 def _closed_loop_kernel(
-    n_factor, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
+    n_factor, delay_line, band, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
     Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
 ):  # fmt: skip
     n_runs, n = x.shape
@@ -184,6 +195,8 @@ def _closed_loop_kernel(
         o1, o2 = -F / a_o if a_o != 0.0 else 0.0, 0.0
         chi = 0.0
         e1_prev = yr[r, 0] - (c_p * p1 + noise[r, 0])
+        f_mem = np.full(n_factor, force0[r])  # the networks' outputs of the last model period
+        i_mem = np.full(n_factor, current0[r])
         for k in range(n):
             y = c_p * p1
             ym = y + noise[r, k]
@@ -194,16 +207,33 @@ def _closed_loop_kernel(
                 )
             else:
                 u, u0, u1, u2 = yr[r, k], 0.0, 0.0, 0.0
-            if k % n_factor == 0:
+            if delay_line or k % n_factor == 0:
+                # delay_line: every control step, the networks' memory inputs being their own outputs one
+                # model period (n_factor steps) earlier; hold: at the model samples only, held in between
+                slot = k % n_factor if delay_line else 0
+                f_prev, i_last = f_mem[slot], i_mem[slot]
                 if inverse_net:
-                    raw = network4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_prev)
-                    i_now = min(max(raw, i_lo), i_hi)
-                    saturated = i_now != raw
+                    edge = False
+                    if band:
+                        fa = network4(Wf1, bf1, wf2, bf2, i_lo, x[r, k], v[r, k], f_prev)
+                        fb = network4(Wf1, bf1, wf2, bf2, i_hi, x[r, k], v[r, k], f_prev)
+                        if u <= min(fa, fb):
+                            i_now, edge = (i_lo if fa <= fb else i_hi), True
+                        elif u >= max(fa, fb):
+                            i_now, edge = (i_hi if fb >= fa else i_lo), True
+                    if edge:
+                        saturated = True
+                    else:
+                        raw = network4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_last)
+                        i_now = min(max(raw, i_lo), i_hi)
+                        saturated = i_now != raw
                 else:
                     i_now = cur[r, k]
                     saturated = False
                 i_prev = i_now
-                F = network4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], F) if static_net else u
+                F = network4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], f_prev) if static_net else u
+                i_mem[slot] = i_now
+                f_mem[slot] = F
             out[_Y, r, k] = y
             out[_YM, r, k] = ym
             out[_E, r, k] = yr[r, k] - y
@@ -361,6 +391,8 @@ def simulate_closed_loop(
     observer: Observer = "model",
     static: StaticMode = "network",
     observer_pole_factor: float = 2.0,
+    network_update: NetworkUpdate = "hold",
+    band_limit: bool = False,
 ) -> ClosedLoopResponse:
     """Simulate a batch of closed-loop runs (see the module docstring for the loop).
 
@@ -408,6 +440,12 @@ def simulate_closed_loop(
         Static block: the forward network, or ``F = u`` (a unit static block, for linear checks).
     observer_pole_factor : float
         Observer poles as a multiple of the law's poles [-] (:func:`observer_gain`).
+    network_update : {"hold", "delay_line"}
+        Networks at the model samples with their outputs held, or at every control step with a
+        one-model-period delay line on their memory inputs (see the module docstring).
+    band_limit : bool
+        A desired force outside the forward network's force band at ``i_range_A`` gets the end current of
+        the nearer edge, without the inverse network (see the module docstring).
 
     Returns
     -------
@@ -423,6 +461,7 @@ def simulate_closed_loop(
     _check_choice("inverse", inverse, INVERSE_MODES)
     _check_choice("observer", observer, OBSERVERS)
     _check_choice("static", static, STATIC_MODES)
+    _check_choice("network_update", network_update, NETWORK_UPDATES)
     if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
         raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
     n_factor = int(model_rate_factor)
@@ -467,7 +506,8 @@ def simulate_closed_loop(
 
     out = np.empty((len(OUTPUTS), n_runs, n))
     _closed_loop_kernel(
-        n_factor, cascade, inverse == "network", static == "network", observer == "exact",
+        n_factor, network_update == "delay_line", band_limit, cascade, inverse == "network", static == "network",
+        observer == "exact",
         Ad, Bd, plant.c, plant.a, Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L), law.coefficients(),
         *fwd, *inv, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
     )  # fmt: skip

@@ -1,0 +1,7 @@
+from mrcascade.pipeline import fig_tracking
+from mrcascade.workflow_support import log_to
+
+log_to(snakemake.log[0])
+fig_tracking(
+    snakemake.input[0], snakemake.params.signal, snakemake.params.title, [snakemake.output.pdf, snakemake.output.png]
+)
