@@ -1,8 +1,8 @@
 """Speed of the closed-loop engine.
 
 Prints, for the cascade (triple-step law, model observer, inverse and forward networks) at the
-configured control rate (10 kHz) with the networks at the configured model rate (DAQ 1 kHz /
-``identification.decimate``):
+configured control rate (10 kHz), the networks trained at the configured model rate (DAQ 1 kHz /
+``identification.decimate``) and run as ``simulation.network_update`` and ``simulation.band_limit`` say:
 
 (a) the wall time of a call and of its kernel (the call less the set-up time of a one-sample call),
     and the kernel's control steps per second, for one 10 s run, best of 3 after a warm-up call that
@@ -101,10 +101,11 @@ def torch_module(net: BPNetwork) -> torch.nn.Sequential:
     return m.eval()
 
 
-def python_loop(fwd, inv, linear, law, n_factor, ex, i_range=(0.0, 1.0)) -> np.ndarray:
+def python_loop(fwd, inv, linear, law, n_factor, ex, i_range=(0.0, 1.0), update="delay_line", band=True):
     """The cascade with the model observer, one control step at a time in Python, networks in torch.
 
-    Returns the plant force [N] of the first run.
+    ``update`` and ``band`` as the engine's ``network_update`` and ``band_limit``. Returns the plant
+    force [N] of the first run.
     """
     tf, ti = torch_module(fwd), torch_module(inv)
     plant = PlantModel.from_second_order(linear)
@@ -117,16 +118,32 @@ def python_loop(fwd, inv, linear, law, n_factor, ex, i_range=(0.0, 1.0)) -> np.n
                                                         "dy_ref_N_s", "ddy_ref_N_s2"))  # fmt: skip
     p1 = p2 = o1 = o2 = 0.0
     F, i_prev, sat, chi, e1_prev = 0.0, i_range[0], False, 0.0, yr[0]
+    f_mem, i_mem = [F] * n_factor, [i_prev] * n_factor
+    lo, hi = i_range
     out = []
     with torch.no_grad():
         for k in range(len(x)):
             y = c_p * p1
             u, _, _, _, chi, e1_prev = triple_step_update(coef, chi, e1_prev, yr[k], dyr[k], ddyr[k], o1, o2, y, sat)
-            if k % n_factor == 0:
-                raw = float(ti(torch.tensor([x[k], v[k], u, i_prev], dtype=torch.float64)))
-                i_prev = min(max(raw, i_range[0]), i_range[1])
-                sat = i_prev != raw
-                F = float(tf(torch.tensor([i_prev, x[k], v[k], F], dtype=torch.float64)))
+            if update == "delay_line" or k % n_factor == 0:
+                slot = k % n_factor if update == "delay_line" else 0
+                f_prev, i_last = f_mem[slot], i_mem[slot]
+                edge = None
+                if band:
+                    fa = float(tf(torch.tensor([lo, x[k], v[k], f_prev], dtype=torch.float64)))
+                    fb = float(tf(torch.tensor([hi, x[k], v[k], f_prev], dtype=torch.float64)))
+                    if u <= min(fa, fb):
+                        edge = lo if fa <= fb else hi
+                    elif u >= max(fa, fb):
+                        edge = hi if fb >= fa else lo
+                if edge is not None:
+                    i_prev, sat = edge, True
+                else:
+                    raw = float(ti(torch.tensor([x[k], v[k], u, i_last], dtype=torch.float64)))
+                    i_prev = min(max(raw, lo), hi)
+                    sat = i_prev != raw
+                F = float(tf(torch.tensor([i_prev, x[k], v[k], f_prev], dtype=torch.float64)))
+                f_mem[slot], i_mem[slot] = F, i_prev
             out.append(y)
             innov = y - c_o * o1
             o1, o2 = (Ao[0][0] * o1 + Ao[0][1] * o2 + Bo[0] * F + L[0] * innov,
@@ -168,8 +185,11 @@ def main() -> None:
     law = TripleStepLaw(plant=PlantModel.from_second_order(linear), gains=TripleStepGains.from_mapping(cfg["gains"]),
                         dt=dt, form=cfg["law"]["form"], output_gain=cfg["law"]["output_gain"])  # fmt: skip
 
+    sim = full["simulation"]
+    update, band = sim["network_update"], bool(sim["band_limit"])
+
     def run(ex):
-        return simulate_closed_loop(fwd, inv, linear, law, n_factor, **ex)
+        return simulate_closed_loop(fwd, inv, linear, law, n_factor, **ex, network_update=update, band_limit=band)
 
     n = round(args.duration / dt)
     single = excitations(n, dt, 1)
@@ -184,11 +204,12 @@ def main() -> None:
 
     nb = round(args.baseline_duration / dt)
     short = {k: a[:, :nb] for k, a in single.items()}
-    t_py, y_py = timed(lambda: python_loop(fwd, inv, linear, law, n_factor, short))
+    t_py, y_py = timed(lambda: python_loop(fwd, inv, linear, law, n_factor, short, update=update, band=band))
     diff = float(np.max(np.abs(y_py - run(short).y[0])))
 
     sps_one, sps_batch, sps_py = n / k_one, args.batch * n / k_batch, nb / t_py
-    print(f"networks: {source}; control rate {rate:g} Hz, model rate {rate / n_factor:g} Hz (N = {n_factor})")
+    print(f"networks: {source}; control rate {rate:g} Hz, model rate {rate / n_factor:g} Hz (N = {n_factor}); "
+          f"network update {update}, band limit {band}")  # fmt: skip
     print(f"warm-up call (compile or cache load): {t_warm:.2f} s; set-up per call {1e3 * t_setup_one:.1f} ms")
     print(f"{'case':<34}{'steps':>10}{'call [s]':>11}{'kernel [s]':>12}{'steps/s':>12}")
     rows = [(f"kernel, 1 run x {args.duration:g} s", n, t_one, k_one, sps_one),

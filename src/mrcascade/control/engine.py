@@ -54,7 +54,6 @@ from numba import njit, prange
 from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
-from ..identification.inverse import network4
 from ..identification.linear_block import SecondOrder
 from .triple_step import PlantModel, TripleStepLaw, error_poles, triple_step_update
 
@@ -181,6 +180,37 @@ def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesig
 _law_update = njit(cache=True)(triple_step_update)
 
 
+@njit(cache=True, inline="always")
+def _tanh(a):
+    # tanh through one exp: about twice as fast as libm's tanh, within 4e-16 of it (exp(2a) = inf gives 1)
+    return 1.0 - 2.0 / (math.exp(2.0 * a) + 1.0)
+
+
+@njit(cache=True, inline="always")
+def _network(W1, b1, w2, b2, x0, x1, x2, x3):
+    """A 4-input tanh network on folded weights (as :func:`~mrcascade.identification.inverse.network4`)."""
+    out = b2
+    for j in range(W1.shape[0]):
+        out += w2[j] * _tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
+    return out
+
+
+@njit(cache=True, inline="always")
+def _forward_pre(W1, b1, x1, x2, x3, pre):
+    """The forward network's hidden pre-activations without the current term, into ``pre``."""
+    for j in range(W1.shape[0]):
+        pre[j] = b1[j] + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3
+
+
+@njit(cache=True, inline="always")
+def _forward_at(W1, pre, w2, b2, current):
+    """The forward network's output at ``current`` from the shared pre-activations."""
+    out = b2
+    for j in range(W1.shape[0]):
+        out += w2[j] * _tanh(pre[j] + W1[j, 0] * current)
+    return out
+
+
 @njit(cache=True, parallel=True)
 def _closed_loop_kernel(
     n_factor, delay_line, band, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
@@ -195,6 +225,7 @@ def _closed_loop_kernel(
         o1, o2 = -F / a_o if a_o != 0.0 else 0.0, 0.0
         chi = 0.0
         e1_prev = yr[r, 0] - (c_p * p1 + noise[r, 0])
+        pre = np.empty(Wf1.shape[0])
         f_mem = np.full(n_factor, force0[r])  # the networks' outputs of the last model period
         i_mem = np.full(n_factor, current0[r])
         for k in range(n):
@@ -212,11 +243,13 @@ def _closed_loop_kernel(
                 # model period (n_factor steps) earlier; hold: at the model samples only, held in between
                 slot = k % n_factor if delay_line else 0
                 f_prev, i_last = f_mem[slot], i_mem[slot]
+                if static_net:
+                    _forward_pre(Wf1, bf1, x[r, k], v[r, k], f_prev, pre)
                 if inverse_net:
                     edge = False
                     if band:
-                        fa = network4(Wf1, bf1, wf2, bf2, i_lo, x[r, k], v[r, k], f_prev)
-                        fb = network4(Wf1, bf1, wf2, bf2, i_hi, x[r, k], v[r, k], f_prev)
+                        fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
+                        fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
                         if u <= min(fa, fb):
                             i_now, edge = (i_lo if fa <= fb else i_hi), True
                         elif u >= max(fa, fb):
@@ -224,14 +257,14 @@ def _closed_loop_kernel(
                     if edge:
                         saturated = True
                     else:
-                        raw = network4(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_last)
+                        raw = _network(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_last)
                         i_now = min(max(raw, i_lo), i_hi)
                         saturated = i_now != raw
                 else:
                     i_now = cur[r, k]
                     saturated = False
                 i_prev = i_now
-                F = network4(Wf1, bf1, wf2, bf2, i_now, x[r, k], v[r, k], f_prev) if static_net else u
+                F = _forward_at(Wf1, pre, wf2, bf2, i_now) if static_net else u
                 i_mem[slot] = i_now
                 f_mem[slot] = F
             out[_Y, r, k] = y
