@@ -37,3 +37,8 @@ characteristics:
 figures:
   fig02_currents_A: [0.0, 0.5, 1.0]
   fig05_currents_A: [0.5, 1.0]
+simulation:
+  motion:
+    leads_ms: [0.0, 4.0, 8.0]
+  five_frequency:
+    frequencies_Hz: [2.5, 10.0]

@@ -115,6 +115,20 @@ EXPECTED = [
     "paper_figs/fig09.png",
     "results/tables/controller_poles.csv",
     "results/tables/control_rate.csv",
+    "results/tables/table2.csv",
+    "results/tables/table2.md",
+    "results/tables/section4_motion.csv",
+    "results/tables/section4_variants.csv",
+    "results/simulation/section4.parquet",
+    "results/tables/five_frequency.csv",
+    "results/simulation/five_frequency.parquet",
+    "paper_figs/fig11.pdf",
+    "paper_figs/fig11.png",
+    "paper_figs/fig12.pdf",
+    "paper_figs/fig12.png",
+    "results/figures/five_frequency.png",
+    "results/recordings/simulation_section4.rrd",
+    "results/recordings/simulation_five_frequency.rrd",
 ]
 
 
@@ -162,6 +176,26 @@ def test_recording_holds_the_data_file_values(run):
     assert verify.returncode == 0, verify.stderr
 
 
+def test_simulation_recordings_hold_the_simulated_series(run, default_config):
+    """Every run of the Section 4 series is in the recording, thinned to the configured sample time."""
+    import rerun as rr
+
+    every = default_config["simulation"]["record_every"]
+    for name in ("section4", "five_frequency"):
+        frame = pd.read_parquet(run / f"results/simulation/{name}.parquet")
+        series = read_recording(run / f"results/recordings/simulation_{name}.rrd")
+        step = every if name == "section4" else 1  # the five-frequency file is stored thinned already
+        for test_id, rows in frame.groupby("test_id"):
+            for channel in ("force_ref_N", "error_N", "u2_N", "current_A", "x1_hat_Ns2", "band_low_N"):
+                t, v = series[f"/{rr.escape_entity_path_part(test_id)}/{channel}"]
+                np.testing.assert_allclose(t, rows["time_s"].to_numpy()[::step], atol=1e-9)
+                np.testing.assert_array_equal(v, rows[channel].to_numpy()[::step])
+        verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
+                                 str(run / f"results/recordings/simulation_{name}.rrd")], capture_output=True,
+                                text=True)  # fmt: skip
+        assert verify.returncode == 0, verify.stderr
+
+
 def test_tables_have_the_promised_columns(run):
     cal = pd.read_csv(run / "results/tables/testbed_calibration.csv")
     assert list(cal.columns[:5]) == ["file", "amplitude_mm", "frequency_Hz", "current_A", "nrmse"]
@@ -177,6 +211,18 @@ def test_tables_have_the_promised_columns(run):
     assert (ham["paper_max_error_kN"] == 0.05).all()
     study = pd.read_csv(run / "results/tables/hidden_layer_study.csv")
     assert study["n_hidden"].tolist() == [3, 12]
+    t2 = pd.read_csv(run / "results/tables/table2.csv")
+    assert list(zip(t2["signal"], t2["controller"], strict=True)) == [
+        ("fig11", "cascade"), ("fig11", "olc_im"), ("fig12", "cascade"), ("fig12", "olc_im"),
+    ]  # fmt: skip
+    cas = t2[t2["controller"] == "cascade"]
+    np.testing.assert_allclose(cas["paper_max_error_kN"], [0.0725, 0.0536])
+    np.testing.assert_allclose(cas["ratio_mse_kN2"], cas["mse_kN2"] / cas["paper_mse_kN2"], rtol=1e-5)  # %.6g
+    assert t2["outside_band_pct"].between(0, 100).all() and (t2["max_error_kN"] > 0).all()
+    motion = pd.read_csv(run / "results/tables/section4_motion.csv")
+    assert motion.groupby("signal")["chosen"].sum().tolist() == [1, 1]
+    ff = pd.read_csv(run / "results/tables/five_frequency.csv")
+    assert sorted(set(ff["frequency_Hz"])) == [2.5, 10.0] and set(ff["controller"]) == {"cascade", "olc_im"}
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
@@ -230,6 +276,11 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
     assert snapshot(run / "results") == before
 
 
+SIMULATION_RULES = {
+    "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
+}  # fmt: skip
+
+
 @pytest.mark.parametrize(
     ("override", "allowed", "required"),
     [
@@ -243,6 +294,12 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
                 "record_identification",
                 "validate_measured",
                 "controller_analysis",
+                "section4_simulation",
+                "five_frequency_study",
+                "fig11",
+                "fig12",
+                "fig_five_frequency",
+                "record_simulation",
             },
             {"identify_linear_block"},
         ),
@@ -262,12 +319,32 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
                 "validate_measured",
                 "train_inverse_model",
                 "fig09",
+                "section4_simulation",
+                "five_frequency_study",
+                "fig11",
+                "fig12",
+                "fig_five_frequency",
+                "record_simulation",
             },
             {"train_forward_model", "train_measured_forward", "hidden_layer_trial"},
         ),
-        ("control:\n  gains: {k0: 3000.0, k1: 2496.0, k2: 2000.0}\n", {"controller_analysis"}, {"controller_analysis"}),
+        (
+            "control:\n  gains: {k0: 3000.0, k1: 2496.0, k2: 2000.0}\n",
+            {"controller_analysis", *SIMULATION_RULES},
+            {"controller_analysis", "section4_simulation", "five_frequency_study"},
+        ),
+        (
+            "simulation:\n  motion:\n    peak_speed_m_s: 0.3\n",
+            SIMULATION_RULES,
+            {"section4_simulation", "five_frequency_study"},
+        ),
+        (
+            "simulation:\n  five_frequency:\n    cycles: 5\n",
+            {"five_frequency_study", "fig_five_frequency", "record_simulation"},
+            {"five_frequency_study"},
+        ),
     ],
-    ids=["figure", "linear-block", "forward-training", "controller-gains"],
+    ids=["figure", "linear-block", "forward-training", "controller-gains", "piston-motion", "five-frequency"],
 )
 def test_a_changed_setting_reruns_only_what_it_touches(run, tmp_path, override, allowed, required):
     path = tmp_path / "override.yaml"
