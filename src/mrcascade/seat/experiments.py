@@ -1,0 +1,226 @@
+"""The Section 5 experiments on the rig: roads, both temperatures, every lower level, and their tables.
+
+Every experiment is one road at one damper temperature with one lower level (passive, OLC-IM,
+cascade); the runs of one lower level at one temperature go through :func:`~mrcascade.seat.rig.simulate_rig`
+in one batched call.  The tables compare the damping force with the desired force (Tables 3-6), and
+the seat's ride comfort (ISO 2631-1) for every road and controller.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from ..comfort import ride_comfort
+from ..control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
+from ..control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
+from ..identification.bpnet import BPNetwork
+from ..identification.linear_block import SecondOrder
+from ..roads import RoadProfile, bump_road, iso8608_road, sinusoidal_road
+from ..testbed.rig import Testbed
+from .rig import LOWER_LEVELS, RigResponse, SeatRig, simulate_rig
+from .vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
+
+__all__ = [
+    "RigSetup",
+    "build_roads",
+    "claims_table",
+    "comfort_table",
+    "paper_table",
+    "run_experiments",
+    "temperature_sweep",
+    "tracking_row",
+]
+
+CONDITIONS: tuple[str, ...] = ("room", "hot")
+
+
+def build_roads(cfg: Mapping, rate_Hz: float, seed: int) -> dict[str, RoadProfile]:
+    """The roads of ``seat.roads`` (config) sampled at ``rate_Hz``: name -> profile.
+
+    Kinds: ``sine`` (``frequency_Hz``, ``amplitude_m``, ``ramp_s``), ``iso8608`` (``speed_m_s``,
+    ``gd_n0_m3``; seeded from ``seed`` and the road's name), ``bumps`` (``speed_km_h``, ``heights_m``,
+    ``length_m``, ``spacing_m``, ``start_m``); each with ``duration_s``.
+    """
+    roads = {}
+    for name, r in cfg.items():
+        kind, dur = r["kind"], float(r["duration_s"])
+        if kind == "sine":
+            road = sinusoidal_road(dur, rate_Hz, frequency_Hz=r["frequency_Hz"], amplitude_m=r["amplitude_m"],
+                                   ramp_s=r.get("ramp_s", 0.0))  # fmt: skip
+        elif kind == "iso8608":
+            road = iso8608_road(dur, rate_Hz, speed_m_s=r["speed_m_s"], gd_n0_m3=r["gd_n0_m3"],
+                                seed=int(zlib.crc32(f"{seed}/{name}".encode())))  # fmt: skip
+        elif kind == "bumps":
+            road = bump_road(dur, rate_Hz, speed_m_s=r["speed_km_h"] / 3.6, heights_m=tuple(r["heights_m"]),
+                             length_m=r["length_m"], spacing_m=r["spacing_m"], start_m=r["start_m"])  # fmt: skip
+        else:
+            raise ValueError(f"seat.roads.{name}.kind: unknown road kind {kind!r}")
+        roads[name] = road
+    return roads
+
+
+@dataclass(frozen=True)
+class RigSetup:
+    """The testbed, the models and the controllers of the experiments."""
+
+    testbed: Testbed
+    forward_net: BPNetwork
+    inverse_net: BPNetwork
+    linear: SecondOrder
+    law: TripleStepLaw
+    smc: BarrierSMC
+    rig: SeatRig
+    vehicle: QuarterVehicle | None
+    model_rate_factor: int
+    settings: Mapping  # the seat section of the config
+    simulation: Mapping  # the simulation section (band limit, current range, observer)
+
+    @classmethod
+    def build(cls, testbed, forward_net, inverse_net, linear, control_cfg, seat_cfg, sim_cfg, model_sample_time_s):
+        dt = 1.0 / float(control_cfg["rate_Hz"])
+        law = TripleStepLaw(plant=PlantModel.from_second_order(linear),
+                            gains=TripleStepGains.from_mapping(control_cfg["gains"]), dt=dt,
+                            form=control_cfg["law"]["form"], output_gain=control_cfg["law"]["output_gain"])  # fmt: skip
+        rig = SeatRig.from_mapping(seat_cfg["rig"])
+        smc_cfg = seat_cfg["smc"]
+        smc = BarrierSMC(
+            model=SeatModel(rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m),
+            gains=BarrierSMCGains.from_mapping(smc_cfg["gains"]), dt=dt, f_max=float(smc_cfg["f_max_N"]),
+            surface=smc_cfg["surface"], switching=smc_cfg["switching"],
+        )  # fmt: skip
+        vehicle = QuarterVehicle.from_mapping(seat_cfg["vehicle"]) if seat_cfg["base_motion"] == "vehicle" else None
+        factor = round(model_sample_time_s / dt)
+        return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat_cfg, sim_cfg)
+
+    def base_motion(self, road: RoadProfile) -> BaseMotion:
+        return cab_floor_motion(self.vehicle, road.time_s, road.elevation_m)
+
+    def run(self, bases: list[BaseMotion], lower: str, temperature_C, seed: int) -> RigResponse:
+        """One batched rig call: one run per base motion, all at ``temperature_C`` (or one each)."""
+        n = bases[0].time_s.size
+        sensors = self.testbed.sensors
+        rng = np.random.default_rng([seed, 5, LOWER_LEVELS.index(lower)])
+        noise = sensors.force_noise_N * rng.standard_normal((len(bases), n))
+        sim = self.simulation
+        return simulate_rig(
+            self.testbed, self.rig, self.smc, self.law, self.forward_net, self.inverse_net, self.model_rate_factor,
+            bases, lower=lower, initial_temperature_C=temperature_C,
+            passive_current_A=float(self.settings["passive_current_A"]),
+            i_range_A=tuple(float(i) for i in sim["current_range_A"]), band_limit=bool(sim["band_limit"]),
+            reference_filter_Hz=float(self.settings["reference_filter_Hz"]),
+            observer_pole_factor=float(sim["observer_pole_factor"]), force_noise_N=noise,
+            force_offset_N=float(sensors.force_offset_N), project_desired=bool(self.settings["project_desired"]),
+        )  # fmt: skip
+
+
+def _equal_length(roads: dict[str, RoadProfile]) -> dict[int, list[str]]:
+    groups: dict[int, list[str]] = {}
+    for name, road in roads.items():
+        groups.setdefault(road.time_s.size, []).append(name)
+    return groups
+
+
+def run_experiments(setup: RigSetup, roads: dict[str, RoadProfile], temperatures: Mapping[str, float],
+                    seed: int) -> dict[tuple[str, str, str], pd.DataFrame]:  # fmt: skip
+    """Every (condition, road, lower level) experiment: its time series as a frame."""
+    bases = {name: setup.base_motion(road) for name, road in roads.items()}
+    out = {}
+    for condition, temperature in temperatures.items():
+        for lower in LOWER_LEVELS:
+            for _, names in _equal_length(roads).items():
+                resp = setup.run([bases[n] for n in names], lower, temperature, seed)
+                for j, name in enumerate(names):
+                    f = resp.frame(j)
+                    f.insert(1, "road_m", roads[name].elevation_m)
+                    out[(condition, name, lower)] = f
+    return out
+
+
+def tracking_row(frame: pd.DataFrame, settle_s: float) -> dict[str, float]:
+    """Force tracking of one experiment after ``settle_s``: ``max_error_kN`` [kN], ``mse_kN2`` [kN^2]."""
+    sel = frame[frame["time_s"] >= settle_s]
+    e = (sel["force_desired_N"] - sel["force_N"]).to_numpy() * 1e-3
+    return {"max_error_kN": float(np.abs(e).max()), "mse_kN2": float(np.mean(e * e))}
+
+
+def paper_table(runs, condition: str, lower: str, roads: list[str], settle: Mapping[str, float], ref, key: str):
+    """Table 3-6: rows per road with our ``max_error_kN``, ``mse_kN2`` beside the paper's and the ratios."""
+    from ..tables import reference
+
+    rows = []
+    for road in roads:
+        m = tracking_row(runs[(condition, road, lower)], settle[road])
+        pmax, pmse = reference(ref, f"{key}_{road}_max_error"), reference(ref, f"{key}_{road}_mse")
+        rows.append({"road": road, **m, "paper_max_error_kN": pmax, "paper_mse_kN2": pmse,
+                     "ratio_max_error_kN": m["max_error_kN"] / pmax, "ratio_mse_kN2": m["mse_kN2"] / pmse})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def comfort_table(runs, settle: Mapping[str, float]) -> pd.DataFrame:
+    """Ride comfort and piston motion of every experiment (after each road's settle time)."""
+    rows = []
+    for (condition, road, lower), f in runs.items():
+        sel = f[f["time_s"] >= settle[road]]
+        rc = ride_comfort(sel["time_s"].to_numpy(), sel["seat_acceleration_m_s2"].to_numpy(),
+                          sel["stroke_m"].to_numpy()).as_dict()  # fmt: skip
+        v = sel["piston_velocity_m_s"].to_numpy()
+        rows.append({
+            "condition": condition, "road": road, "controller": lower, **rc,
+            "piston_speed_max_m_s": float(np.abs(v).max()), "piston_velocity_min_m_s": float(v.min()),
+            "piston_velocity_max_m_s": float(v.max()), "temperature_end_C": float(sel["temperature_C"].iloc[-1]),
+            **tracking_row(f, settle[road]),
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def temperature_sweep(setup: RigSetup, road: RoadProfile, temperatures_C, settle_s: float, seed: int) -> pd.DataFrame:
+    """Force tracking of OLC-IM and the cascade on one road as the damper temperature rises (one batched
+    call per controller, one run per temperature)."""
+    base = setup.base_motion(road)
+    temps = np.asarray(temperatures_C, dtype=float)
+    rows = []
+    for lower in ("olc_im", "cascade"):
+        resp = setup.run([base] * temps.size, lower, temps, seed)
+        for j, T in enumerate(temps):
+            rows.append({"temperature_C": float(T), "controller": lower, **tracking_row(resp.frame(j), settle_s)})
+    return pd.DataFrame(rows)
+
+
+def claims_table(t3, t4, t5, t6, comfort: pd.DataFrame, hot_bump_road: str, files: Mapping[str, str]) -> pd.DataFrame:
+    """The paper's Section 5 claims, checked on our tables: ``claim``, ``verdict``, ``evidence``."""
+
+    def verdict(ok: bool) -> str:
+        return "holds" if ok else "does not hold"
+
+    rows = []
+    for cond, cas, olc in (("room temperature", t3, t4), ("high temperature", t5, t6)):
+        for q, label in (("max_error_kN", "maximum error"), ("mse_kN2", "MSE")):
+            ok = bool((cas[q].to_numpy() < olc[q].to_numpy()).all())
+            detail = "; ".join(f"{r}: {a:.4g} vs {b:.4g}" for r, a, b in zip(cas["road"], cas[q], olc[q], strict=True))
+            rows.append({"claim": f"cascade has a lower {label} than OLC-IM on every road at {cond}",
+                         "verdict": verdict(ok), "evidence": f"{files['tables']} ({detail})"})  # fmt: skip
+    for name, room, hot, want_big in (("OLC-IM", t4, t6, True), ("cascade", t3, t5, False)):
+        growth = hot["mse_kN2"].to_numpy() / room["mse_kN2"].to_numpy()
+        ok = bool((growth > 1.5).all()) if want_big else bool((growth < 1.5).all())
+        rel = "more" if want_big else "less"
+        detail = "; ".join(f"{r}: x{g:.3g}" for r, g in zip(room["road"], growth, strict=True))
+        rows.append({"claim": f"{name}'s MSE grows by {rel} than 1.5x from room to high temperature",
+                     "verdict": verdict(ok), "evidence": f"{files['tables']} ({detail})"})  # fmt: skip
+    sel = comfort[(comfort["condition"] == "hot") & (comfort["road"] == hot_bump_road)].set_index("controller")
+    aw = sel["wk_rms_accel_m_s2"]
+    rows.append({
+        "claim": f"on the {hot_bump_road} road, hot, the cascade's Wk-weighted RMS seat acceleration is below passive",
+        "verdict": verdict(bool(aw["cascade"] < aw["passive"])),
+        "evidence": f"{files['comfort']} (cascade {aw['cascade']:.4g}, passive {aw['passive']:.4g} m/s^2)",
+    })  # fmt: skip
+    rows.append({
+        "claim": f"on the {hot_bump_road} road, hot, OLC-IM's Wk-weighted RMS seat acceleration is not below passive",
+        "verdict": verdict(bool(aw["olc_im"] >= aw["passive"])),
+        "evidence": f"{files['comfort']} (OLC-IM {aw['olc_im']:.4g}, passive {aw['passive']:.4g} m/s^2)",
+    })  # fmt: skip
+    return pd.DataFrame(rows)

@@ -1,0 +1,307 @@
+"""The seat-suspension rig in closed loop on the virtual testbed, one batched numba kernel.
+
+The rig (Fig. 13 of the paper): the seat and its occupant, mass ``m``, on a spring ``k`` (and a small
+parasitic damping ``c_p``) above the cab floor, the MR damper between them.  The damper is the
+calibrated virtual testbed (modified Bouc-Wen damper, current-driver lag, second-order force lag,
+thermal model) -- not the Hammerstein model the controllers were designed on -- so heating it creates
+a genuine model-plant mismatch.  Every control step ``k`` (sample time ``dt``) runs::
+
+    x = x_s - x_b,  v = v_s - v_b                            (piston displacement and velocity)
+    y_meas = q + offset + noise_k                            (load cell; q: the testbed's force)
+    F*     = barrier-SMC(x_s, v_s, x_b, v_b, a_b)            (upper level, desired damping force)
+    i      = i_passive                                      (lower="passive")
+           = inverse model(F*)                               (lower="olc_im")
+           = inverse model(triple-step(F*, x_hat, y_meas))  (lower="cascade")
+    testbed: advance over dt with the current command i and the piston moving from (x, v) to the
+             next step's (x, v) (cubic Hermite path, as in the testbed's own integration)
+    seat:    v_s += dt (-k (x_s - x_b) - c_p (v_s - v_b) - q) / m;  x_s += dt v_s   (semi-implicit Euler)
+
+"inverse model" is the inverse network behind the force band of the forward network, both with the
+one-model-period delay line of :mod:`mrcascade.control.engine` (ERRATA.md, E22).  The triple-step law
+needs ``y*'`` and ``y*''``: ``F*`` is not differentiable (the SMC switches), so they come from a
+critically damped second-order state-variable filter on ``F*`` (bandwidth ``reference_filter_Hz``);
+the law tracks ``F*`` itself (ERRATA.md, E27).  The observer (two states of the identified linear
+block) is driven by the forward network's force for the applied current, as in the engine.
+
+The seat, base and piston states are known exactly to the controllers (an ideal rig sensor set); only
+the force is measured with the testbed's load-cell offset and noise.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import pandas as pd
+from numba import njit, prange
+
+from ..control.barrier_smc import BarrierSMC, barrier_smc_update
+from ..control.engine import _forward_at, _forward_pre, _law_update, _network, observer_gain, zoh_matrices
+from ..control.triple_step import TripleStepLaw
+from ..identification.bpnet import BPNetwork
+from ..testbed import kernel as tk
+from ..testbed.rig import Testbed
+from .vehicle import BaseMotion
+
+__all__ = ["LOWER_LEVELS", "RIG_OUTPUTS", "RigResponse", "SeatRig", "simulate_rig"]
+
+LowerLevel = Literal["passive", "olc_im", "cascade"]
+LOWER_LEVELS: tuple[str, ...] = ("passive", "olc_im", "cascade")
+
+RIG_OUTPUTS: dict[str, str] = {
+    # kernel row -> column of RigResponse.frame(), with its unit
+    "x_s": "seat_displacement_m", "v_s": "seat_velocity_m_s", "a_s": "seat_acceleration_m_s2",
+    "stroke": "stroke_m", "piston_v": "piston_velocity_m_s", "f_des": "force_desired_N", "f_smc": "force_smc_N",
+    "force": "force_N", "force_meas": "force_meas_N", "force_damper": "force_damper_N", "current_cmd": "current_cmd_A",
+    "current_eff": "current_eff_A", "temperature": "temperature_C", "u0": "u0_N", "u1": "u1_N", "u2": "u2_N",
+    "u": "u_N", "x1_hat": "x1_hat_Ns2", "x2_hat": "x2_hat_Ns", "sigma": "sigma_m_s", "gain": "smc_gain_m_s2",
+}  # fmt: skip
+_smc_update = njit(cache=True)(barrier_smc_update)
+(R_XS, R_VS, R_AS, R_STROKE, R_PV, R_FDES, R_FSMC, R_F, R_FM, R_FD, R_IC, R_IE, R_T, R_U0, R_U1, R_U2, R_U, R_X1, R_X2,
+ R_SIG, R_GAIN) = range(len(RIG_OUTPUTS))  # fmt: skip
+
+
+@dataclass(frozen=True)
+class SeatRig:
+    """Seat parameters of the rig.
+
+    Parameters
+    ----------
+    mass_kg : float
+        Seat plus occupant [kg].
+    natural_frequency_Hz : float
+        ``sqrt(k / m) / (2 pi)`` [Hz]; sets the spring ``k``.
+    parasitic_damping_Ns_m : float
+        Friction-like linear damping of the seat mechanism [N s/m].
+    """
+
+    mass_kg: float
+    natural_frequency_Hz: float
+    parasitic_damping_Ns_m: float = 0.0
+
+    def __post_init__(self):
+        if not (self.mass_kg > 0 and self.natural_frequency_Hz > 0 and self.parasitic_damping_Ns_m >= 0):
+            raise ValueError("mass_kg and natural_frequency_Hz must be > 0, parasitic_damping_Ns_m >= 0")
+
+    @property
+    def stiffness_N_m(self) -> float:
+        """Seat spring ``m (2 pi f)^2`` [N/m]."""
+        return self.mass_kg * (2 * math.pi * self.natural_frequency_Hz) ** 2
+
+    @classmethod
+    def from_mapping(cls, m: Mapping[str, float]) -> SeatRig:
+        return cls(float(m["mass_kg"]), float(m["natural_frequency_Hz"]), float(m.get("parasitic_damping_Ns_m", 0.0)))
+
+
+@dataclass(frozen=True, eq=False)
+class RigResponse:
+    """Signals of a batch of rig runs, every array of shape (runs, n) at the control rate (see
+    :data:`RIG_OUTPUTS` for the names and units), with the base motion they ran on."""
+
+    time_s: np.ndarray
+    signals: dict[str, np.ndarray]
+    base_displacement_m: np.ndarray
+    base_velocity_m_s: np.ndarray
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.signals[name]
+
+    @property
+    def n_runs(self) -> int:
+        return int(self.signals["force"].shape[0])
+
+    def frame(self, run: int = 0) -> pd.DataFrame:
+        """One run as a frame: ``time_s``, ``base_displacement_m``, ``base_velocity_m_s`` and every signal."""
+        cols = {"time_s": self.time_s, "base_displacement_m": self.base_displacement_m[run],
+                "base_velocity_m_s": self.base_velocity_m_s[run]}  # fmt: skip
+        cols.update({col: self.signals[name][run] for name, col in RIG_OUTPUTS.items()})
+        return pd.DataFrame(cols)
+
+
+@njit(cache=True, parallel=True)
+def _rig_kernel(
+    lower, band, project, n_factor, dt, P, T0, i_passive, m, ks, cp, smc, k_init, law, Ao, Bo, c_o, a_o, L, wf,
+    Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, xb, vb, ab, noise, offset, out,
+):  # fmt: skip
+    n_runs, n = xb.shape
+    for r in prange(n_runs):
+        p = P[r]
+        # start at rest: seat on its spring over the base, damper force settled at zero piston speed
+        x_s, v_s = xb[r, 0], vb[r, 0]
+        x, v = x_s - xb[r, 0], v_s - vb[r, 0]
+        i_cmd = i_passive if lower == 0 else i_lo
+        s = tk.initial_state(p, x, v, i_cmd, T0[r])
+        q = s[2]
+        pre = np.empty(Wf1.shape[0])
+        f_mem = np.full(n_factor, q)
+        i_mem = np.full(n_factor, i_cmd)
+        lo_mem = np.full(n_factor, q)
+        hi_mem = np.full(n_factor, q)
+        o1 = -q / a_o if a_o != 0.0 else 0.0
+        o2 = 0.0
+        chi, k_a, reached, saturated = 0.0, k_init, False, False
+        rf, drf = 0.0, 0.0  # reference filter states (F* estimate and its rate)
+        e1_prev = 0.0
+        started = False
+        for k in range(n):
+            x, v = x_s - xb[r, k], v_s - vb[r, k]
+            ym = q + offset + noise[r, k]
+            f_smc, _, _, _, sigma, gain, k_a, reached, _ = _smc_update(
+                smc, k_a, reached, x_s, v_s, xb[r, k], vb[r, k], ab[r, k]
+            )
+            slot = k % n_factor
+            # the model's force along this motion under a constant lowest / highest current (their own
+            # delay lines): the band the desired force is projected on
+            lo_run = _network(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
+            hi_run = _network(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
+            lo_mem[slot], hi_mem[slot] = lo_run, hi_run
+            f_des = min(max(f_smc, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_smc
+            _forward_pre(Wf1, bf1, x, v, f_mem[slot], pre)
+            fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
+            fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
+            if not started:
+                rf, e1_prev, started = f_des, f_des - ym, True
+            ddrf = wf * wf * (f_des - rf) - 2.0 * wf * drf
+            u, u0, u1, u2 = f_des, 0.0, 0.0, 0.0
+            if lower == 2:
+                u, u0, u1, u2, chi, e1_prev = _law_update(law, chi, e1_prev, f_des, drf, ddrf, o1, o2, ym, saturated)
+            if lower == 0:
+                i_cmd = i_passive
+                saturated = False
+            else:
+                edge = False
+                if band:
+                    if u <= min(fa, fb):
+                        i_cmd, edge = (i_lo if fa <= fb else i_hi), True
+                    elif u >= max(fa, fb):
+                        i_cmd, edge = (i_hi if fb >= fa else i_lo), True
+                if edge:
+                    saturated = True
+                else:
+                    raw = _network(Wi1, bi1, wi2, bi2, x, v, u, i_mem[slot])
+                    i_cmd = min(max(raw, i_lo), i_hi)
+                    saturated = i_cmd != raw
+            F_hat = _forward_at(Wf1, pre, wf2, bf2, i_cmd)
+            i_mem[slot] = i_cmd
+            f_mem[slot] = F_hat
+            # seat and base over the step, then the damper along the piston's path
+            a_s = (-ks * (x_s - xb[r, k]) - cp * (v_s - vb[r, k]) - q) / m
+            out[R_XS, r, k] = x_s
+            out[R_VS, r, k] = v_s
+            out[R_AS, r, k] = a_s
+            out[R_STROKE, r, k] = x
+            out[R_PV, r, k] = v
+            out[R_FDES, r, k] = f_des
+            out[R_FSMC, r, k] = f_smc
+            out[R_F, r, k] = q
+            out[R_FM, r, k] = ym
+            out[R_FD, r, k] = tk.damper_force(p, s, x, v)
+            out[R_IC, r, k] = i_cmd
+            out[R_IE, r, k] = s[4]
+            out[R_T, r, k] = s[5]
+            out[R_U0, r, k] = u0
+            out[R_U1, r, k] = u1
+            out[R_U2, r, k] = u2
+            out[R_U, r, k] = u
+            out[R_X1, r, k] = o1
+            out[R_X2, r, k] = o2
+            out[R_SIG, r, k] = sigma
+            out[R_GAIN, r, k] = gain
+            innov = ym - c_o * o1
+            n1 = Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * F_hat + L[0] * innov
+            n2 = Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * F_hat + L[1] * innov
+            o1, o2 = n1, n2
+            rf, drf = rf + dt * drf, drf + dt * ddrf
+            if k + 1 < n:
+                v_s = v_s + dt * a_s
+                x_s = x_s + dt * v_s
+                x1, v1 = x_s - xb[r, k + 1], v_s - vb[r, k + 1]
+                tk.advance_sample(p, s, x, v, x1, v1, i_cmd, dt)
+                q = s[2]
+
+
+def _folded(net: BPNetwork):
+    f = net.folded
+    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
+
+
+def simulate_rig(
+    testbed: Testbed, rig: SeatRig, smc: BarrierSMC, law: TripleStepLaw, forward_net: BPNetwork,
+    inverse_net: BPNetwork, model_rate_factor: int, base: list[BaseMotion], *, lower: LowerLevel,
+    initial_temperature_C, passive_current_A: float = 0.5, i_range_A=(0.0, 1.0), band_limit: bool = True,
+    reference_filter_Hz: float = 100.0, observer_pole_factor: float = 2.0, force_noise_N=None,
+    force_offset_N: float = 0.0, project_desired: bool = True,
+) -> RigResponse:  # fmt: skip
+    """Run the rig over each base motion (one run each, in parallel), with one lower level.
+
+    Parameters
+    ----------
+    testbed : Testbed
+        The damper (parameters at the reference temperature; the thermal model heats it).
+    rig : SeatRig
+        Seat mass [kg], natural frequency [Hz], parasitic damping [N s/m].
+    smc : BarrierSMC
+        The upper level; its ``dt`` must equal the law's [s].
+    law : TripleStepLaw
+        The triple-step law at the control rate; its plant model is the observer's.
+    forward_net, inverse_net : BPNetwork
+        Forward static block (current, displacement, velocity, previous force) and inverse network.
+    model_rate_factor : int
+        Control steps per model sample [-].
+    base : list of BaseMotion
+        One base motion per run, all of the same length, sampled at ``law.dt``.
+    lower : {"passive", "olc_im", "cascade"}
+        Constant current, the inverse model alone, or triple-step plus inverse model.
+    initial_temperature_C : float or array_like
+        Damper temperature at the start of each run [degC].
+    passive_current_A : float
+        Current of the passive baseline [A].
+    i_range_A : (float, float)
+        Admissible current [A].
+    band_limit : bool
+        Force band of the forward network in front of the inverse network (ERRATA.md, E22).
+    reference_filter_Hz : float
+        Bandwidth of the state-variable filter giving ``y*'`` and ``y*''`` [Hz].
+    observer_pole_factor : float
+        Observer poles as a multiple of the law's fast poles [-].
+    force_noise_N : array_like, shape (runs, n), optional
+        Load-cell noise [N].
+    force_offset_N : float
+        Load-cell offset [N].
+    """
+    if lower not in LOWER_LEVELS:
+        raise ValueError(f"lower must be one of {LOWER_LEVELS}, got {lower!r}")
+    if abs(smc.dt - law.dt) > 1e-15:
+        raise ValueError(f"the SMC's dt ({smc.dt}) must equal the law's ({law.dt})")
+    if not base:
+        raise ValueError("at least one base motion is needed")
+    n = base[0].time_s.size
+    if any(b.time_s.size != n for b in base):
+        raise ValueError("all base motions must have the same length")
+    if not np.allclose(np.diff(base[0].time_s), law.dt, rtol=1e-9):
+        raise ValueError(f"the base motion must be sampled at the control step {law.dt} s")
+    n_runs = len(base)
+    xb = np.ascontiguousarray(np.vstack([b.displacement_m for b in base]))
+    vb = np.ascontiguousarray(np.vstack([b.velocity_m_s for b in base]))
+    ab = np.ascontiguousarray(np.vstack([b.acceleration_m_s2 for b in base]))
+    noise = np.zeros((n_runs, n)) if force_noise_N is None else np.ascontiguousarray(force_noise_N, dtype=float)
+    if noise.shape != (n_runs, n):
+        raise ValueError(f"force_noise_N must have shape {(n_runs, n)}, got {noise.shape}")
+    T0 = np.broadcast_to(np.asarray(initial_temperature_C, dtype=float), (n_runs,)).copy()
+    P = np.ascontiguousarray(np.tile(testbed.kernel_vector(), (n_runs, 1)))
+    Ao, Bo = zoh_matrices(law.plant, law.dt)
+    L = observer_gain(law, observer_pole_factor).gain
+    i_lo, i_hi = (float(i) for i in i_range_A)
+    out = np.empty((len(RIG_OUTPUTS), n_runs, n))
+    _rig_kernel(
+        LOWER_LEVELS.index(lower), bool(band_limit), bool(project_desired), int(model_rate_factor), float(law.dt),
+        P, T0,
+        float(passive_current_A), rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m, smc.coefficients(),
+        smc.gains.k_init, law.coefficients(), Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L),
+        2 * math.pi * float(reference_filter_Hz), *_folded(forward_net), *_folded(inverse_net), i_lo, i_hi,
+        xb, vb, ab, noise, float(force_offset_N), out,
+    )  # fmt: skip
+    return RigResponse(base[0].time_s, {name: out[k] for k, name in enumerate(RIG_OUTPUTS)}, xb, vb)

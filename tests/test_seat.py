@@ -1,0 +1,182 @@
+"""The seat rig: the cab-floor filter, the closed-loop kernel against a per-step Python loop, the passive
+rig against the testbed's own integration, and the claims logic."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from mrcascade.control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
+from mrcascade.control.engine import observer_gain, zoh_matrices
+from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
+from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
+from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.seat.experiments import claims_table
+from mrcascade.seat.rig import SeatRig, simulate_rig
+from mrcascade.seat.vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
+from mrcascade.testbed import kernel as tk
+from mrcascade.testbed.rig import Testbed
+
+LINEAR = SecondOrder(math.sqrt(579900.0), 671.5 / (2 * math.sqrt(579900.0)), 579800 / 579900)
+VEHICLE = QuarterVehicle(400.0, 40.0, 19107.0, 1659.0, 160000.0)
+RIG = SeatRig(80.0, 2.0, 50.0)
+DT = 1e-4
+
+
+def _law():
+    return TripleStepLaw(plant=PlantModel.from_second_order(LINEAR), gains=TripleStepGains(3994, 2496, 2000), dt=DT)
+
+
+def _smc():
+    return BarrierSMC(model=SeatModel(RIG.mass_kg, RIG.stiffness_N_m, RIG.parasitic_damping_Ns_m),
+                      gains=BarrierSMCGains(lam=3.14, eps=0.3, kbar=50.0), dt=DT, f_max=1500.0)  # fmt: skip
+
+
+def _inverse_net(seed=2, q=4) -> BPNetwork:
+    rng = np.random.default_rng(seed)
+    inputs = MinMaxScaler(np.array([-0.05, -0.3, -1500.0, 0.0]), np.array([0.05, 0.3, 1500.0, 1.0]))
+    return BPNetwork(
+        rng.normal(size=(q, 4)), rng.normal(size=q), 0.5 * rng.normal(size=q), 0.5, inputs,
+        MinMaxScaler(np.array([-0.2]), np.array([1.2])), INVERSE_INPUTS, INVERSE_OUTPUT,
+    )  # fmt: skip
+
+
+def _base(n, seed=0, amplitude=0.01, f=2.5) -> BaseMotion:
+    t = np.arange(n) * DT
+    w = 2 * np.pi * f
+    ph = np.random.default_rng(seed).uniform(0, 2 * np.pi)
+    x = amplitude * (np.sin(w * t + ph) - np.sin(ph))
+    return BaseMotion(t, x, amplitude * w * np.cos(w * t + ph), -amplitude * w * w * np.sin(w * t + ph))
+
+
+def test_cab_floor_follows_the_quarter_vehicle_transmissibility():
+    f, amp = 2.5, 0.05
+    t = np.arange(0.0, 20.0, 1e-3)
+    base = cab_floor_motion(VEHICLE, t, amp * np.sin(2 * np.pi * f * t))
+    A, B = VEHICLE.state_space()
+    H = np.linalg.solve(2j * np.pi * f * np.eye(4) - A, B)
+    last = t >= 20.0 - 1.0 / f * 4
+    assert np.abs(base.displacement_m[last]).max() == pytest.approx(amp * abs(H[0]), rel=2e-3)
+    assert np.abs(base.velocity_m_s[last]).max() == pytest.approx(amp * abs(H[1]), rel=2e-3)
+    np.testing.assert_allclose(np.gradient(base.velocity_m_s, 1e-3)[5:-5], base.acceleration_m_s2[5:-5],
+                               atol=1e-3 * np.abs(base.acceleration_m_s2).max())  # fmt: skip
+    assert VEHICLE.body_frequency_Hz == pytest.approx(1.04, abs=0.01)
+    direct = cab_floor_motion(None, t, amp * np.sin(2 * np.pi * f * t))
+    np.testing.assert_array_equal(direct.displacement_m, amp * np.sin(2 * np.pi * f * t))
+
+
+def test_passive_rig_is_the_testbed_on_the_seat_motion(default_config):
+    """With a constant current the damper force is the testbed's own integration along the rig's piston
+    motion, and the seat obeys m a = -k stroke - c_p v_rel - F (semi-implicit Euler)."""
+    tb = Testbed.from_config(default_config["testbed"])
+    n = 3000
+    base = _base(n, amplitude=0.02)
+    fwd = _inverse_net(seed=5)  # any 4-input network: the passive lower level does not use it
+    res = simulate_rig(tb, RIG, _smc(), _law(), fwd, _inverse_net(), 20, [base], lower="passive",
+                       initial_temperature_C=25.0, passive_current_A=0.4)  # fmt: skip
+    x, v = res["stroke"][0], res["piston_v"][0]
+    out = np.empty((n, 6))
+    tk.simulate_batch(np.array([0, n]), base.time_s, x, v, np.full(n, 0.4), tb.kernel_vector()[None, :],
+                      np.array([25.0]), out)  # fmt: skip
+    np.testing.assert_allclose(res["force"][0], out[:, 1], rtol=1e-12, atol=1e-9)
+    m, k, c = RIG.mass_kg, RIG.stiffness_N_m, RIG.parasitic_damping_Ns_m
+    np.testing.assert_allclose(res["a_s"][0], (-k * x - c * v - res["force"][0]) / m, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(res["v_s"][0][1:], res["v_s"][0][:-1] + DT * res["a_s"][0][:-1], rtol=1e-12, atol=1e-15)
+    assert np.all(res["current_cmd"][0] == 0.4) and np.abs(v).max() > 0.01
+
+
+def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_passive=0.3, T0=25.0):
+    """The rig's closed loop of one run, step by step in Python (networks by predict_sample)."""
+    law, smc = _law(), _smc()
+    N = 20
+    p = tb.kernel_vector()
+    m, k, c = RIG.mass_kg, RIG.stiffness_N_m, RIG.parasitic_damping_Ns_m
+    Ao, Bo = zoh_matrices(law.plant, DT)
+    L = observer_gain(law, 2.0).gain
+    wf = 2 * np.pi * wf_Hz
+    n = base.time_s.size
+    x_s, v_s = base.displacement_m[0], base.velocity_m_s[0]
+    i_cmd = i_passive if lower == "passive" else 0.0
+    s = tk.initial_state(p, 0.0, 0.0, i_cmd, T0)
+    q = s[2]
+    hist = {"f": [q] * N, "i": [i_cmd] * N, "lo": [q] * N, "hi": [q] * N}
+    xo = np.array([-q / law.plant.a, 0.0])
+    smc_state, law_state = smc.initial_state(), None
+    rf = drf = 0.0
+    sat = False
+    rows = []
+
+    def fwd_at(i, xx, vv, fp):
+        return fwd.predict_sample(np.array([i, xx, vv, fp]))
+
+    for j in range(n):
+        xb, vb, ab = base.displacement_m[j], base.velocity_m_s[j], base.acceleration_m_s2[j]
+        x, v = x_s - xb, v_s - vb
+        ym = q + offset + noise[j]
+        smc_state, so = smc.step(smc_state, x_s, v_s, xb, vb, ab)
+        lo_run, hi_run = fwd_at(0.0, x, v, hist["lo"][0]), fwd_at(1.0, x, v, hist["hi"][0])
+        f_des = min(max(so.force, min(lo_run, hi_run)), max(lo_run, hi_run))
+        if law_state is None:
+            rf, law_state = f_des, law.initial_state(f_des, ym)
+        ddrf = wf * wf * (f_des - rf) - 2 * wf * drf
+        u = f_des
+        if lower == "cascade":
+            law_state, lo = law.step(law_state, f_des, drf, ddrf, xo[0], xo[1], ym, sat)
+            u = lo.u
+        fa, fb = fwd_at(0.0, x, v, hist["f"][0]), fwd_at(1.0, x, v, hist["f"][0])
+        if lower == "passive":
+            i_cmd, sat = i_passive, False
+        elif u <= min(fa, fb) or u >= max(fa, fb):
+            i_cmd, sat = (0.0, 1.0)[int(np.argmin([abs(u - fa), abs(u - fb)]))], True
+        else:
+            raw = inv.predict_sample(np.array([x, v, u, hist["i"][0]]))
+            i_cmd = min(max(raw, 0.0), 1.0)
+            sat = i_cmd != raw
+        F_hat = fwd_at(i_cmd, x, v, hist["f"][0])
+        for key, val in (("f", F_hat), ("i", i_cmd), ("lo", lo_run), ("hi", hi_run)):
+            hist[key] = [*hist[key][1:], val]
+        a_s = (-k * (x_s - xb) - c * (v_s - vb) - q) / m
+        rows.append((f_des, q, i_cmd, a_s, xo[0]))
+        xo = Ao @ xo + Bo * F_hat + L * (ym - law.plant.c * xo[0])
+        rf, drf = rf + DT * drf, drf + DT * ddrf
+        if j + 1 < n:
+            v_s += DT * a_s
+            x_s += DT * v_s
+            tk.advance_sample(p, s, x, v, x_s - base.displacement_m[j + 1], v_s - base.velocity_m_s[j + 1], i_cmd, DT)
+            q = s[2]
+    return np.array(rows).T
+
+
+@pytest.mark.parametrize("lower", ["olc_im", "cascade"])
+def test_rig_kernel_equals_a_per_step_python_loop(default_config, random_frame, random_net, lower):
+    tb = Testbed.from_config(default_config["testbed"])
+    fwd, inv = random_net(random_frame(), q=5, seed=3), _inverse_net()
+    n = 400
+    base = _base(n, seed=1, amplitude=0.03)
+    noise = 5.0 * np.random.default_rng(2).standard_normal(n)
+    res = simulate_rig(tb, RIG, _smc(), _law(), fwd, inv, 20, [base], lower=lower, initial_temperature_C=25.0,
+                       force_noise_N=noise[None, :], force_offset_N=3.0)  # fmt: skip
+    ref = _reference_rig(tb, fwd, inv, base, lower, noise, 3.0)
+    for row, name in enumerate(("f_des", "force", "current_cmd", "a_s", "x1_hat")):
+        np.testing.assert_allclose(res[name][0], ref[row], rtol=1e-8, atol=1e-8 * (np.abs(ref[row]).max() + 1e-12),
+                                   err_msg=name)  # fmt: skip
+
+
+def _t(road_values, max_e, mse):
+    return pd.DataFrame({"road": road_values, "max_error_kN": max_e, "mse_kN2": mse})
+
+
+def test_claims_follow_the_tables():
+    roads = ["sine", "random"]
+    t3, t4 = _t(roads, [0.1, 0.1], [1e-3, 1e-3]), _t(roads, [0.2, 0.2], [2e-3, 2e-3])
+    t5, t6 = _t(roads, [0.1, 0.3], [1.2e-3, 1.3e-3]), _t(roads, [0.3, 0.2], [4e-3, 5e-3])
+    comfort = pd.DataFrame({"condition": "hot", "road": "bump30", "controller": ["passive", "olc_im", "cascade"],
+                            "wk_rms_accel_m_s2": [1.0, 1.2, 0.8]})  # fmt: skip
+    c = claims_table(t3, t4, t5, t6, comfort, "bump30", {"tables": "T", "comfort": "C"}).set_index("claim")
+    v = c["verdict"].tolist()
+    assert v == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds"]
+    assert "random: 0.3 vs 0.2" in c["evidence"].iloc[2]
