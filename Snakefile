@@ -30,6 +30,7 @@ include: "workflow/rules/common.smk"
 include: "workflow/rules/data.smk"
 include: "workflow/rules/identification.smk"
 include: "workflow/rules/simulation.smk"
+include: "workflow/rules/experiments.smk"
 
 
 rule all:

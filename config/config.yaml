@@ -211,6 +211,43 @@ simulation:
     cycles: 4                  # run length [cycles]
     settle_cycles: 2           # the measures start after this many cycles [cycles]
 
+seat:
+  # Section 5: the seat-suspension experiments on the virtual testbed (ERRATA.md, E26-E29).
+  rig:                       # seat plus occupant on a spring, the MR damper beside it
+    mass_kg: 80.0            # typical seat + occupant share (single-DOF seat models: 60-100 kg) [kg]
+    natural_frequency_Hz: 2.0  # typical suspended-seat natural frequency (1.5-2.5 Hz) [Hz]
+    parasitic_damping_Ns_m: 50.0  # friction-like damping of the seat mechanism [N s/m]
+  base_motion: vehicle       # vehicle: road -> quarter vehicle -> cab floor; direct: the road moves the base (E26)
+  vehicle:                   # quarter vehicle under the cab (a passenger-car quarter: body mode ~1.05 Hz)
+    body_mass_kg: 400.0
+    wheel_mass_kg: 40.0
+    suspension_stiffness_N_m: 19107.0   # 400 kg (2 pi 1.1 Hz)^2 [N/m]
+    suspension_damping_Ns_m: 1659.0     # 30 % of critical on the body [N s/m]
+    tyre_stiffness_N_m: 160000.0
+  smc:                       # upper level, barrier-function adaptive sliding mode (Obeid et al. 2018)
+    gains: {lam: 3.14, eps: 0.3, kbar: 50.0}   # sigma = v_s + lam x_s [1/s]; band eps [m/s]; adaptation [1/s^2]
+    f_max_N: 1500.0          # Remark 3: desired force within +-1500 N [N]
+    surface: absolute        # the seat's absolute motion (skyhook-like), or relative
+    switching: sign
+  project_desired: true      # the desired force is limited to the band the models say the damper can reach (E28)
+  passive_current_A: 0.3     # the passive baseline: a constant current [A] (E29)
+  reference_filter_Hz: 100.0 # state-variable filter giving the triple-step law y*' and y*'' (E27) [Hz]
+  record_every: 10           # time series and recordings keep every n-th control step (1 kHz) [-]
+  roads:                     # name -> road; settle_s: the measures start here [s]
+    sine: {kind: sine, frequency_Hz: 2.5, amplitude_m: 0.05, ramp_s: 0.5, duration_s: 6.0, settle_s: 1.0}
+    random: {kind: iso8608, speed_m_s: 20.0, gd_n0_m3: 2.56e-4, duration_s: 10.0, settle_s: 1.0}  # class C
+    bump10: {kind: bumps, speed_km_h: 10.0, heights_m: [0.04, 0.06], length_m: 1.0, spacing_m: 10.0, start_m: 5.0,
+             duration_s: 7.0, settle_s: 0.0}
+    bump30: {kind: bumps, speed_km_h: 30.0, heights_m: [0.04, 0.06], length_m: 1.0, spacing_m: 10.0, start_m: 5.0,
+             duration_s: 3.0, settle_s: 0.0}
+  table_roads: [sine, random]   # the roads of Tables 3-6
+  comfort_claim_road: bump30    # the road of the paper's ride-comfort claim (Fig. 17)
+  fig16_road: bump10            # Fig. 16: bumps at 10 km/h, hot
+  fig17_road: bump30            # Fig. 17: bumps at 30 km/h, hot
+  temperature_sweep:
+    road: random
+    steps: 6                 # temperatures from ambient to the hot state, evenly spaced [-]
+
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.
   views:
@@ -223,6 +260,13 @@ recordings:
     "Force (N)": [force_N, one_step_N, free_run_N, static_N, hammerstein_N, desired_N]
     "Current (A)": [current_A, current_true_A, current_cmd_A]
     "Piston": [displacement_m, velocity_m_s]
+  seat_views:                # views of the seat-experiment recordings
+    "Road (m)": [road_m, base_displacement_m, seat_displacement_m, stroke_m]
+    "Seat acceleration (m/s^2)": [seat_acceleration_m_s2]
+    "Force (N)": [force_desired_N, force_smc_N, force_N, force_meas_N]
+    "Current (A)": [current_cmd_A, current_eff_A]
+    "Temperature (degC)": [temperature_C]
+    "Piston velocity (m/s)": [piston_velocity_m_s]
   simulation_views:          # views of the simulation recordings
     "Force (N)": [force_ref_N, force_N, force_meas_N, band_low_N, band_high_N]
     "Error (N)": [error_N]

@@ -83,6 +83,25 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     ff = sim["five_frequency"]
     if ff["settle_cycles"] >= ff["cycles"]:
         raise ConfigError("config key simulation.five_frequency.settle_cycles: must be below its cycles")
+    seat = config["seat"]
+    roads = seat["roads"]
+    for key in ("table_roads", "comfort_claim_road", "fig16_road", "fig17_road"):
+        names = seat[key] if isinstance(seat[key], list) else [seat[key]]
+        unknown = [n for n in names if n not in roads]
+        if unknown:
+            raise ConfigError(f"config key seat.{key}: {unknown} not in seat.roads")
+    if seat["temperature_sweep"]["road"] not in roads:
+        raise ConfigError(
+            f"config key seat.temperature_sweep.road: {seat['temperature_sweep']['road']!r} not in seat.roads"
+        )
+    needed = {"sine": ("frequency_Hz", "amplitude_m"), "iso8608": ("speed_m_s", "gd_n0_m3"),
+              "bumps": ("speed_km_h", "heights_m", "length_m", "spacing_m", "start_m")}  # fmt: skip
+    for name, road in roads.items():
+        missing_keys = [k for k in needed[road["kind"]] if k not in road]
+        if missing_keys:
+            raise ConfigError(f"config key seat.roads.{name}: a {road['kind']} road needs {missing_keys}")
+        if road["settle_s"] >= road["duration_s"]:
+            raise ConfigError(f"config key seat.roads.{name}.settle_s: must be below its duration_s")
     model_dt = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
     steps = model_dt * config["control"]["rate_Hz"]
     if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:

@@ -245,3 +245,74 @@ def five_frequency(table: pd.DataFrame, paths: Sequence[str]) -> None:
     axes[2].set_yscale("log")
     axes[0].legend(fontsize="small")
     save(fig, paths)
+
+
+_LOWER_STYLE = {
+    "cascade": {"color": "C3", "ls": "-", "label": "cascaded control"},
+    "olc_im": {"color": "C0", "ls": ":", "label": "OLC-IM"},
+    "passive": {"color": "k", "ls": "--", "label": "passive"},
+}
+
+
+def seat_tracking(series: pd.DataFrame, roads: Sequence[str], condition: str, title: str,
+                  paths: Sequence[str]) -> None:  # fmt: skip
+    """Figs. 14-15: desired and output damping force of both controllers, one panel per road."""
+    fig, axes = plt.subplots(len(roads), 1, figsize=(8.0, 3.0 * len(roads)), layout="constrained", squeeze=False)
+    for ax, road, letter in zip(axes[:, 0], roads, "abcdef", strict=False):
+        for lower in ("cascade", "olc_im"):
+            run = series[series["test_id"] == f"{condition}/{road}/{lower}"]
+            if run.empty:
+                raise ValueError(f"no run {condition}/{road}/{lower}")
+            style = _LOWER_STYLE[lower]
+            if lower == "cascade":
+                ax.plot(run["time_s"], run["force_desired_N"] * 1e-3, color="C1", lw=1.0, label="desired (cascade run)")
+            ax.plot(run["time_s"], run["force_N"] * 1e-3, color=style["color"], ls=style["ls"], lw=1.0,
+                    label=style["label"])  # fmt: skip
+        ax.set(ylabel="Damping force / kN", title=f"({letter}) {road} road")
+        ax.legend(fontsize="small", loc="upper right", ncols=3)
+    axes[-1, 0].set_xlabel("Time / s")
+    fig.suptitle(title)
+    save(fig, paths)
+
+
+def seat_bumps(series: pd.DataFrame, road: str, condition: str, title: str, paths: Sequence[str]) -> None:
+    """Figs. 16-17: road, seat acceleration, damping force against desired, suspension stroke."""
+    fig, axes = plt.subplots(4, 1, figsize=(8.0, 9.0), sharex=True, layout="constrained")
+    runs = {lower: series[series["test_id"] == f"{condition}/{road}/{lower}"] for lower in _LOWER_STYLE}
+    if any(r.empty for r in runs.values()):
+        raise ValueError(f"missing runs of {condition}/{road}")
+    ref = runs["cascade"]
+    axes[0].plot(ref["time_s"], ref["road_m"], color="0.3", lw=1.0, label="road")
+    axes[0].plot(ref["time_s"], ref["base_displacement_m"], color="0.6", lw=1.0, ls="--", label="cab floor")
+    for lower, run in runs.items():
+        st = _LOWER_STYLE[lower]
+        axes[1].plot(run["time_s"], run["seat_acceleration_m_s2"], color=st["color"], ls=st["ls"], lw=1.0,
+                     label=st["label"])  # fmt: skip
+        axes[3].plot(run["time_s"], run["stroke_m"] * 1e3, color=st["color"], ls=st["ls"], lw=1.0, label=st["label"])
+        if lower != "passive":
+            axes[2].plot(run["time_s"], run["force_N"] * 1e-3, color=st["color"], ls=st["ls"], lw=1.0,
+                         label=st["label"])  # fmt: skip
+            axes[2].plot(run["time_s"], run["force_desired_N"] * 1e-3, color="C4", ls=":", lw=0.8,
+                         label=f"desired ({st['label']} run)")  # fmt: skip
+    axes[0].set(ylabel="Height / m", title="(a) Road and cab floor")
+    axes[1].set(ylabel="Seat acc. / m s$^{-2}$", title="(b) Seat acceleration")
+    axes[2].set(ylabel="Force / kN", title="(c) Damping force")
+    axes[3].set(xlabel="Time / s", ylabel="Stroke / mm", title="(d) Suspension stroke")
+    for ax in axes:
+        ax.legend(fontsize="x-small", loc="upper right", ncols=2)
+    fig.suptitle(title)
+    save(fig, paths)
+
+
+def temperature_sweep(table: pd.DataFrame, paths: Sequence[str]) -> None:
+    """Force-tracking MSE and max error of both controllers against the damper temperature."""
+    fig, (ax_m, ax_e) = plt.subplots(1, 2, figsize=(9.0, 3.4), layout="constrained")
+    for lower, sel in table.groupby("controller", sort=False):
+        st = _LOWER_STYLE[lower]
+        ax_m.plot(sel["temperature_C"], sel["mse_kN2"], marker="o", color=st["color"], ls=st["ls"], label=st["label"])
+        ax_e.plot(sel["temperature_C"], sel["max_error_kN"], marker="o", color=st["color"], ls=st["ls"],
+                  label=st["label"])  # fmt: skip
+    ax_m.set(xlabel="Damper temperature / °C", ylabel="MSE / kN$^2$", yscale="log")
+    ax_e.set(xlabel="Damper temperature / °C", ylabel="Max error / kN")
+    ax_m.legend(fontsize="small")
+    save(fig, paths)

@@ -579,3 +579,112 @@ def record_simulation(path: str, views: dict, sample_time_s: float, out: str) ->
     present = {title: cols for title, cols in present.items() if cols}
     log.info("%s: every %d-th sample of %d runs", path, every, frame["test_id"].nunique())
     write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
+
+
+def _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cfg, seat_cfg, sim_cfg,
+               model_sample_time_s):  # fmt: skip
+    from .identification.bpnet import BPNetwork
+    from .identification.hammerstein import load_linear_block
+    from .seat.experiments import RigSetup
+
+    return RigSetup.build(
+        Testbed.load(testbed_path), BPNetwork.load(forward_path), BPNetwork.load(inverse_path),
+        load_linear_block(linear_path), control_cfg, seat_cfg, sim_cfg, model_sample_time_s,
+    )  # fmt: skip
+
+
+def _temperatures(testbed, hot_state_path: str) -> dict[str, float]:
+    hot = json.loads(Path(hot_state_path).read_text())["final_temperature_C"]
+    return {"room": float(testbed.thermal.ambient_C), "hot": float(hot)}
+
+
+def seat_experiments(
+    testbed_path: str, hot_state_path: str, forward_path: str, inverse_path: str, linear_path: str,
+    reference_path: str, control_cfg: dict, seat_cfg: dict, sim_cfg: dict, model_sample_time_s: float, seed: int,
+    table_paths: list[str], comfort_csv: str, comfort_md: str, claims_csv: str, claims_md: str, series_out: str,
+) -> None:  # fmt: skip
+    """Section 5: every road at room and high temperature with every lower level on the testbed rig;
+    Tables 3-6 (``table_paths``: csv, md for each of the four), the ride-comfort table, the claims and
+    the time series (every ``seat.record_every``-th step)."""
+    from .seat.experiments import build_roads, claims_table, comfort_table, paper_table, run_experiments
+
+    setup = _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cfg, seat_cfg, sim_cfg,
+                       model_sample_time_s)  # fmt: skip
+    temps = _temperatures(setup.testbed, hot_state_path)
+    roads = build_roads(seat_cfg["roads"], float(control_cfg["rate_Hz"]), seed)
+    runs = run_experiments(setup, roads, temps, seed)
+    settle = {name: float(r["settle_s"]) for name, r in seat_cfg["roads"].items()}
+    ref = tables.read_reference_values(reference_path)
+    table_roads = list(seat_cfg["table_roads"])
+    specs = [("table3", "room", "cascade", "cascaded control, room temperature"),
+             ("table4", "room", "olc_im", "OLC-IM, room temperature"),
+             ("table5", "hot", "cascade", "cascaded control, high temperature"),
+             ("table6", "hot", "olc_im", "OLC-IM, high temperature")]  # fmt: skip
+    made = []
+    for k, (key, cond, lower, title) in enumerate(specs):
+        t = paper_table(runs, cond, lower, table_roads, settle, ref, key)
+        made.append(t)
+        tables.write_table(
+            t, table_paths[2 * k], table_paths[2 * k + 1], f"{key.capitalize()}: force tracking, {title}",
+            f"Seat rig on the virtual testbed at {temps[cond]:.1f} degC at the start; desired force: the barrier "
+            f"SMC's, limited to the models' force band (ERRATA.md, E26-E28); after each road's settle time.",
+        )  # fmt: skip
+        log.info("%s:\n%s", key, t.to_string())
+    comfort = comfort_table(runs, settle)
+    tables.write_table(
+        comfort, comfort_csv, comfort_md, "Ride comfort and piston motion of every seat experiment",
+        "RMS and ISO 2631-1 Wk-weighted RMS seat acceleration, VDV (Wk), peak and RMS stroke; the piston "
+        "velocity range against the trained range (up to 0.524 m/s); force tracking as in Tables 3-6.",
+    )  # fmt: skip
+    claims = claims_table(
+        *made,
+        comfort,
+        seat_cfg["comfort_claim_road"],
+        {"tables": "results/tables/table3-6.csv", "comfort": "results/tables/ride_comfort.csv"},
+    )
+    tables.write_table(claims, claims_csv, claims_md, "The paper's Section 5 claims, checked on our results")
+    log.info("claims:\n%s", claims.to_string())
+    every = int(seat_cfg["record_every"])
+    frames = []
+    for (cond, road, lower), f in runs.items():
+        f = f.iloc[::every].copy()
+        f.insert(0, "test_id", f"{cond}/{road}/{lower}")
+        frames.append(f)
+    with atomic_write(series_out) as tmp:
+        pd.concat(frames, ignore_index=True).to_parquet(tmp, index=False)
+
+
+def seat_temperature_sweep(
+    testbed_path: str, hot_state_path: str, forward_path: str, inverse_path: str, linear_path: str,
+    control_cfg: dict, seat_cfg: dict, sim_cfg: dict, model_sample_time_s: float, seed: int, csv: str, md: str,
+) -> None:  # fmt: skip
+    """Force tracking of OLC-IM and the cascade as the damper temperature rises from ambient to hot."""
+    import numpy as np
+
+    from .seat.experiments import build_roads, temperature_sweep
+
+    setup = _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cfg, seat_cfg, sim_cfg,
+                       model_sample_time_s)  # fmt: skip
+    temps = _temperatures(setup.testbed, hot_state_path)
+    sweep = seat_cfg["temperature_sweep"]
+    name = sweep["road"]
+    road = build_roads({name: seat_cfg["roads"][name]}, float(control_cfg["rate_Hz"]), seed)[name]
+    grid = np.linspace(temps["room"], temps["hot"], int(sweep["steps"]))
+    table = temperature_sweep(setup, road, grid, float(seat_cfg["roads"][name]["settle_s"]), seed)
+    tables.write_table(
+        table, csv, md, f"Force tracking against damper temperature, {name} road",
+        f"Damper temperature at the start of each run, from ambient to the hot state ({temps['hot']:.1f} degC); "
+        "models as trained at room temperature.",
+    )  # fmt: skip
+
+
+def fig_seat_tracking(series_path: str, roads: list[str], condition: str, title: str, paths: list[str]) -> None:
+    figures.seat_tracking(pd.read_parquet(series_path), roads, condition, title, paths)
+
+
+def fig_seat_bumps(series_path: str, road: str, condition: str, title: str, paths: list[str]) -> None:
+    figures.seat_bumps(pd.read_parquet(series_path), road, condition, title, paths)
+
+
+def fig_temperature_sweep(table_path: str, paths: list[str]) -> None:
+    figures.temperature_sweep(pd.read_csv(table_path), paths)

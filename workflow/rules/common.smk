@@ -63,6 +63,13 @@ def all_targets():
         "paper_figs/fig12.pdf",
         "results/figures/five_frequency.png",
         *expand("results/recordings/simulation_{name}.rrd", name=["section4", "five_frequency"]),
+        *expand("results/tables/table{k}.csv", k=[3, 4, 5, 6]),
+        "results/tables/ride_comfort.csv",
+        "results/tables/claims_seat.csv",
+        "results/tables/temperature_sweep.csv",
+        "results/figures/temperature_sweep.png",
+        *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
+        "results/recordings/seat_experiments.rrd",
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
@@ -90,3 +97,10 @@ _SIMULATION_COMMON = ("network_update", "band_limit", "observer_pole_factor", "c
 SECTION4_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references")
 FIVE_FREQUENCY_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "record_every", "five_frequency")
 RECORDING_SAMPLE_TIME_S = config["simulation"]["record_every"] / config["control"]["rate_Hz"]
+SEAT_SETTINGS = subset(config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road")))
+SEAT_SWEEP_SETTINGS = subset(
+    config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads",
+                                                             "comfort_claim_road"))
+)  # fmt: skip
+SEAT_SIMULATION_SETTINGS = subset(config["simulation"], "band_limit", "current_range_A", "observer_pole_factor")
+SEAT_RECORDING_SAMPLE_TIME_S = config["seat"]["record_every"] / config["control"]["rate_Hz"]

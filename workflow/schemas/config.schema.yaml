@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
-           simulation, recordings]
+           simulation, seat, recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -356,10 +356,91 @@ properties:
           cycles: {type: number, exclusiveMinimum: 0, maximum: 100}
           settle_cycles: {$ref: "#/$defs/nonnegative"}
 
+  seat:
+    type: object
+    additionalProperties: false
+    required: [rig, base_motion, vehicle, smc, project_desired, passive_current_A, reference_filter_Hz, record_every,
+               roads, table_roads, comfort_claim_road, fig16_road, fig17_road, temperature_sweep]
+    properties:
+      rig:
+        type: object
+        additionalProperties: false
+        required: [mass_kg, natural_frequency_Hz, parasitic_damping_Ns_m]
+        properties:
+          mass_kg: {type: number, exclusiveMinimum: 0, maximum: 500}
+          natural_frequency_Hz: {type: number, exclusiveMinimum: 0, maximum: 20}
+          parasitic_damping_Ns_m: {$ref: "#/$defs/nonnegative"}
+      base_motion: {enum: [vehicle, direct]}
+      vehicle:
+        type: object
+        additionalProperties: false
+        required: [body_mass_kg, wheel_mass_kg, suspension_stiffness_N_m, suspension_damping_Ns_m, tyre_stiffness_N_m]
+        properties:
+          body_mass_kg: {$ref: "#/$defs/positive"}
+          wheel_mass_kg: {$ref: "#/$defs/positive"}
+          suspension_stiffness_N_m: {$ref: "#/$defs/positive"}
+          suspension_damping_Ns_m: {$ref: "#/$defs/nonnegative"}
+          tyre_stiffness_N_m: {$ref: "#/$defs/positive"}
+      smc:
+        type: object
+        additionalProperties: false
+        required: [gains, f_max_N, surface, switching]
+        properties:
+          gains:
+            type: object
+            additionalProperties: false
+            required: [lam, eps, kbar]
+            properties:
+              lam: {$ref: "#/$defs/positive"}
+              eps: {$ref: "#/$defs/positive"}
+              kbar: {$ref: "#/$defs/positive"}
+              k_init: {$ref: "#/$defs/nonnegative"}
+              k_min: {$ref: "#/$defs/nonnegative"}
+              barrier_scale: {$ref: "#/$defs/positive"}
+          f_max_N: {$ref: "#/$defs/positive"}
+          surface: {enum: [absolute, relative]}
+          switching: {enum: [sign, smooth]}
+      project_desired: {type: boolean}
+      passive_current_A: {$ref: "#/$defs/current"}
+      reference_filter_Hz: {type: number, exclusiveMinimum: 0, maximum: 5000}
+      record_every: {type: integer, minimum: 1, maximum: 1000}
+      roads:
+        type: object
+        minProperties: 1
+        additionalProperties:
+          type: object
+          required: [kind, duration_s, settle_s]
+          properties:
+            kind: {enum: [sine, iso8608, bumps]}
+            duration_s: {type: number, exclusiveMinimum: 0, maximum: 600}
+            settle_s: {$ref: "#/$defs/nonnegative"}
+            frequency_Hz: {$ref: "#/$defs/frequency"}
+            amplitude_m: {type: number, exclusiveMinimum: 0, maximum: 0.5}
+            ramp_s: {$ref: "#/$defs/nonnegative"}
+            speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 60}
+            gd_n0_m3: {type: number, exclusiveMinimum: 0, maximum: 0.1}
+            speed_km_h: {type: number, exclusiveMinimum: 0, maximum: 200}
+            heights_m: {type: array, minItems: 1, items: {type: number, minimum: -0.5, maximum: 0.5}}
+            length_m: {$ref: "#/$defs/positive"}
+            spacing_m: {$ref: "#/$defs/positive"}
+            start_m: {$ref: "#/$defs/nonnegative"}
+          additionalProperties: false
+      table_roads: {type: array, minItems: 1, items: {type: string}}
+      comfort_claim_road: {type: string}
+      fig16_road: {type: string}
+      fig17_road: {type: string}
+      temperature_sweep:
+        type: object
+        additionalProperties: false
+        required: [road, steps]
+        properties:
+          road: {type: string}
+          steps: {type: integer, minimum: 2, maximum: 50}
+
   recordings:
     type: object
     additionalProperties: false
-    required: [views, identification_views, simulation_views]
+    required: [views, identification_views, simulation_views, seat_views]
     properties:
       views:
         type: object
@@ -370,6 +451,10 @@ properties:
         minProperties: 1
         additionalProperties: {type: array, minItems: 1, items: {type: string}}
       simulation_views:
+        type: object
+        minProperties: 1
+        additionalProperties: {type: array, minItems: 1, items: {type: string}}
+      seat_views:
         type: object
         minProperties: 1
         additionalProperties: {type: array, minItems: 1, items: {type: string}}

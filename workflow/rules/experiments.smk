@@ -1,0 +1,200 @@
+# Stage 4: the seat-suspension experiments of Section 5 on the virtual testbed: Tables 3-6, ride
+# comfort, the paper's claims, Figs. 14-17, a temperature sweep, and their recordings.
+
+
+rule seat_experiments:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+        hot_state="results/testbed/hot_state.json",
+        forward="results/models/forward.npz",
+        inverse="results/models/inverse.npz",
+        linear="results/models/linear_block.json",
+        reference="resources/reference_values.csv",
+    output:
+        table3=report("results/tables/table3.csv", caption="../report/table3_6.rst", category="Experiments"),
+        table3_md="results/tables/table3.md",
+        table4=report("results/tables/table4.csv", caption="../report/table3_6.rst", category="Experiments"),
+        table4_md="results/tables/table4.md",
+        table5=report("results/tables/table5.csv", caption="../report/table3_6.rst", category="Experiments"),
+        table5_md="results/tables/table5.md",
+        table6=report("results/tables/table6.csv", caption="../report/table3_6.rst", category="Experiments"),
+        table6_md="results/tables/table6.md",
+        comfort=report("results/tables/ride_comfort.csv", caption="../report/ride_comfort.rst", category="Experiments"),
+        comfort_md="results/tables/ride_comfort.md",
+        claims=report("results/tables/claims_seat.csv", caption="../report/claims_seat.rst", category="Experiments"),
+        claims_md="results/tables/claims_seat.md",
+        series="results/experiments/seat.parquet",
+    log:
+        "logs/experiments/seat_experiments.log",
+    params:
+        control=CONTROL_SETTINGS,
+        seat=SEAT_SETTINGS,
+        simulation=SEAT_SIMULATION_SETTINGS,
+        model_sample_time_s=MODEL_SAMPLE_TIME_S,
+        seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 2
+    resources:
+        mem_mb=4000,
+        runtime=10,
+    script:
+        "../scripts/seat_experiments.py"
+
+
+rule seat_temperature_sweep:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+        hot_state="results/testbed/hot_state.json",
+        forward="results/models/forward.npz",
+        inverse="results/models/inverse.npz",
+        linear="results/models/linear_block.json",
+    output:
+        table=report(
+            "results/tables/temperature_sweep.csv", caption="../report/temperature_sweep.rst", category="Experiments"
+        ),
+        table_md="results/tables/temperature_sweep.md",
+    log:
+        "logs/experiments/seat_temperature_sweep.log",
+    params:
+        control=CONTROL_SETTINGS,
+        seat=SEAT_SWEEP_SETTINGS,
+        simulation=SEAT_SIMULATION_SETTINGS,
+        model_sample_time_s=MODEL_SAMPLE_TIME_S,
+        seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
+    threads: 2
+    resources:
+        mem_mb=3000,
+        runtime=10,
+    script:
+        "../scripts/seat_temperature_sweep.py"
+
+
+rule fig14:
+    input:
+        "results/experiments/seat.parquet",
+    output:
+        pdf="paper_figs/fig14.pdf",
+        png=report("paper_figs/fig14.png", caption="../report/fig14.rst", category="Figures"),
+    log:
+        "logs/figures/fig14.log",
+    params:
+        roads=config["seat"]["table_roads"],
+        condition="room",
+        title="Damping force tracking at room temperature",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_seat_tracking.py"
+
+
+rule fig15:
+    input:
+        "results/experiments/seat.parquet",
+    output:
+        pdf="paper_figs/fig15.pdf",
+        png=report("paper_figs/fig15.png", caption="../report/fig15.rst", category="Figures"),
+    log:
+        "logs/figures/fig15.log",
+    params:
+        roads=config["seat"]["table_roads"],
+        condition="hot",
+        title="Damping force tracking at high temperature",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_seat_tracking.py"
+
+
+rule fig16:
+    input:
+        "results/experiments/seat.parquet",
+    output:
+        pdf="paper_figs/fig16.pdf",
+        png=report("paper_figs/fig16.png", caption="../report/fig16.rst", category="Figures"),
+    log:
+        "logs/figures/fig16.log",
+    params:
+        road=config["seat"]["fig16_road"],
+        condition="hot",
+        title="Seat suspension on continuous bumps at 10 km/h, high temperature",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_seat_bumps.py"
+
+
+rule fig17:
+    input:
+        "results/experiments/seat.parquet",
+    output:
+        pdf="paper_figs/fig17.pdf",
+        png=report("paper_figs/fig17.png", caption="../report/fig17.rst", category="Figures"),
+    log:
+        "logs/figures/fig17.log",
+    params:
+        road=config["seat"]["fig17_road"],
+        condition="hot",
+        title="Seat suspension on continuous bumps at 30 km/h, high temperature",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_seat_bumps.py"
+
+
+rule fig_temperature_sweep:
+    input:
+        "results/tables/temperature_sweep.csv",
+    output:
+        pdf="results/figures/temperature_sweep.pdf",
+        png=report(
+            "results/figures/temperature_sweep.png", caption="../report/fig_temperature_sweep.rst", category="Figures"
+        ),
+    log:
+        "logs/figures/temperature_sweep.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=5,
+    script:
+        "../scripts/fig_temperature_sweep.py"
+
+
+rule record_seat:
+    input:
+        "results/experiments/seat.parquet",
+    output:
+        "results/recordings/seat_experiments.rrd",
+    log:
+        "logs/recordings/seat_experiments.log",
+    params:
+        views=config["recordings"]["seat_views"],
+        sample_time_s=SEAT_RECORDING_SAMPLE_TIME_S,
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=5,
+    script:
+        "../scripts/record_simulation.py"
