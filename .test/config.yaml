@@ -42,3 +42,11 @@ simulation:
     leads_ms: [0.0, 4.0, 8.0]
   five_frequency:
     frequencies_Hz: [2.5, 10.0]
+seat:
+  roads:
+    sine: {duration_s: 3.0}
+    random: {duration_s: 3.0}
+    bump10: {spacing_m: 5.0, duration_s: 4.5}
+    bump30: {duration_s: 2.5}
+  temperature_sweep:
+    steps: 3

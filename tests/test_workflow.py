@@ -129,6 +129,15 @@ EXPECTED = [
     "results/figures/five_frequency.png",
     "results/recordings/simulation_section4.rrd",
     "results/recordings/simulation_five_frequency.rrd",
+    *(f"results/tables/table{k}.csv" for k in (3, 4, 5, 6)),
+    *(f"results/tables/table{k}.md" for k in (3, 4, 5, 6)),
+    "results/tables/ride_comfort.csv",
+    "results/tables/claims_seat.csv",
+    "results/tables/temperature_sweep.csv",
+    "results/figures/temperature_sweep.png",
+    "results/experiments/seat.parquet",
+    *(f"paper_figs/fig{k}.{ext}" for k in (14, 15, 16, 17) for ext in ("pdf", "png")),
+    "results/recordings/seat_experiments.rrd",
 ]
 
 
@@ -177,22 +186,26 @@ def test_recording_holds_the_data_file_values(run):
 
 
 def test_simulation_recordings_hold_the_simulated_series(run, default_config):
-    """Every run of the Section 4 series is in the recording, thinned to the configured sample time."""
+    """Every run of the Section 4 and seat series is in its recording, thinned to the configured sample time."""
     import rerun as rr
 
     every = default_config["simulation"]["record_every"]
-    for name in ("section4", "five_frequency"):
-        frame = pd.read_parquet(run / f"results/simulation/{name}.parquet")
-        series = read_recording(run / f"results/recordings/simulation_{name}.rrd")
-        step = every if name == "section4" else 1  # the five-frequency file is stored thinned already
+    section4 = ("force_ref_N", "error_N", "u2_N", "current_A", "x1_hat_Ns2", "band_low_N")
+    cases = [("results/simulation/section4.parquet", "results/recordings/simulation_section4.rrd", every, section4),
+             ("results/simulation/five_frequency.parquet", "results/recordings/simulation_five_frequency.rrd", 1,
+              section4),
+             ("results/experiments/seat.parquet", "results/recordings/seat_experiments.rrd", 1,
+              ("road_m", "force_desired_N", "force_N", "current_cmd_A", "temperature_C", "stroke_m"))]  # fmt: skip
+    for data, rec, step, channels in cases:  # the five-frequency and seat files are stored thinned already
+        frame = pd.read_parquet(run / data)
+        series = read_recording(run / rec)
         for test_id, rows in frame.groupby("test_id"):
-            for channel in ("force_ref_N", "error_N", "u2_N", "current_A", "x1_hat_Ns2", "band_low_N"):
+            for channel in channels:
                 t, v = series[f"/{rr.escape_entity_path_part(test_id)}/{channel}"]
                 np.testing.assert_allclose(t, rows["time_s"].to_numpy()[::step], atol=1e-9)
                 np.testing.assert_array_equal(v, rows[channel].to_numpy()[::step])
-        verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify",
-                                 str(run / f"results/recordings/simulation_{name}.rrd")], capture_output=True,
-                                text=True)  # fmt: skip
+        verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(run / rec)],
+                                capture_output=True, text=True)  # fmt: skip
         assert verify.returncode == 0, verify.stderr
 
 
@@ -223,6 +236,17 @@ def test_tables_have_the_promised_columns(run):
     assert motion.groupby("signal")["chosen"].sum().tolist() == [1, 1]
     ff = pd.read_csv(run / "results/tables/five_frequency.csv")
     assert sorted(set(ff["frequency_Hz"])) == [2.5, 10.0] and set(ff["controller"]) == {"cascade", "olc_im"}
+    for k in (3, 4, 5, 6):
+        t = pd.read_csv(run / f"results/tables/table{k}.csv")
+        assert t["road"].tolist() == ["sine", "random"]
+        assert t["paper_max_error_kN"].notna().all() and (t["max_error_kN"] > 0).all()
+    comfort = pd.read_csv(run / "results/tables/ride_comfort.csv")
+    assert len(comfort) == 2 * 4 * 3 and set(comfort["controller"]) == {"passive", "olc_im", "cascade"}
+    assert (comfort["wk_rms_accel_m_s2"] > 0).all() and (comfort["piston_speed_max_m_s"] > 0).all()
+    claims = pd.read_csv(run / "results/tables/claims_seat.csv")
+    assert len(claims) == 8 and set(claims["verdict"]) <= {"holds", "does not hold"}
+    sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
+    assert len(sweep) == 2 * 3 and sweep["temperature_C"].iloc[0] == 25.0
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
@@ -279,6 +303,10 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
 }  # fmt: skip
+SEAT_RULES = {
+    "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
+    "record_seat",
+}  # fmt: skip
 
 
 @pytest.mark.parametrize(
@@ -300,6 +328,7 @@ SIMULATION_RULES = {
                 "fig12",
                 "fig_five_frequency",
                 "record_simulation",
+                *SEAT_RULES,
             },
             {"identify_linear_block"},
         ),
@@ -325,13 +354,14 @@ SIMULATION_RULES = {
                 "fig12",
                 "fig_five_frequency",
                 "record_simulation",
+                *SEAT_RULES,
             },
             {"train_forward_model", "train_measured_forward", "hidden_layer_trial"},
         ),
         (
             "control:\n  gains: {k0: 3000.0, k1: 2496.0, k2: 2000.0}\n",
-            {"controller_analysis", *SIMULATION_RULES},
-            {"controller_analysis", "section4_simulation", "five_frequency_study"},
+            {"controller_analysis", *SIMULATION_RULES, *SEAT_RULES},
+            {"controller_analysis", "section4_simulation", "five_frequency_study", "seat_experiments"},
         ),
         (
             "simulation:\n  motion:\n    peak_speed_m_s: 0.3\n",
@@ -343,8 +373,23 @@ SIMULATION_RULES = {
             {"five_frequency_study", "fig_five_frequency", "record_simulation"},
             {"five_frequency_study"},
         ),
+        (
+            "seat:\n  smc:\n    gains: {lam: 4.0, eps: 0.3, kbar: 50.0}\n",
+            SEAT_RULES,
+            {"seat_experiments", "seat_temperature_sweep"},
+        ),
+        ("seat:\n  fig17_road: bump10\n", {"fig17"}, {"fig17"}),
     ],
-    ids=["figure", "linear-block", "forward-training", "controller-gains", "piston-motion", "five-frequency"],
+    ids=[
+        "figure",
+        "linear-block",
+        "forward-training",
+        "controller-gains",
+        "piston-motion",
+        "five-frequency",
+        "seat-smc",
+        "seat-figure",
+    ],
 )
 def test_a_changed_setting_reruns_only_what_it_touches(run, tmp_path, override, allowed, required):
     path = tmp_path / "override.yaml"
