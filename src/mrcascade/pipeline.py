@@ -688,3 +688,20 @@ def fig_seat_bumps(series_path: str, road: str, condition: str, title: str, path
 
 def fig_temperature_sweep(table_path: str, paths: list[str]) -> None:
     figures.temperature_sweep(pd.read_csv(table_path), paths)
+
+
+def paper_comparison(reference_path: str, map_path: str, table_paths: list[str], csv: str, md: str) -> None:
+    """Every paper number beside ours (``resources/paper_comparison.csv`` says where ours is)."""
+    dirs = {str(Path(p).parent) for p in table_paths}
+    if len(dirs) != 1:
+        raise ValueError(f"the compared tables must share one folder, got {sorted(dirs)}")
+    table = tables.paper_comparison(tables.read_reference_values(reference_path),
+                                    tables.read_comparison_map(map_path), dirs.pop())  # fmt: skip
+    n_in = int(table["within_tolerance"].sum())
+    log.info("%d of %d paper numbers within their tolerance band", n_in, len(table))
+    tables.write_table(
+        table, csv, md, "The paper's numbers beside ours",
+        f"ratio = ours / paper; within_tolerance: paper / f <= ours <= paper f with f = tolerance_factor, or "
+        f"ours <= paper f where the paper states an upper bound (the bands are data: "
+        f"resources/paper_comparison.csv). {n_in} of {len(table)} within their band.",
+    )  # fmt: skip

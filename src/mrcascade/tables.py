@@ -256,3 +256,68 @@ def hammerstein_nrmse(model, frame: pd.DataFrame) -> pd.DataFrame:
              "nrmse_hammerstein_free_run": nrmse(free[idx], y[idx])}
             for tid, idx in frame.groupby("test_id", sort=False).indices.items()]  # fmt: skip
     return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- paper against us
+
+
+_AGGREGATES = ("value", "max", "min")
+
+
+def read_comparison_map(path: str | os.PathLike) -> pd.DataFrame:
+    """The map from each paper number (``id`` of the reference values) to the cell of our tables that
+    answers it: ``table`` (a file in ``results/tables``), ``query`` (a pandas query selecting the
+    rows), ``column``, ``aggregate`` (``value``: exactly one row; ``max`` or ``min`` over the rows) and
+    ``tolerance_factor`` (the band ``paper / f <= ours <= paper f``)."""
+    cmap = pd.read_csv(path, keep_default_na=False)
+    required = {"id", "table", "query", "column", "aggregate", "band", "tolerance_factor"}
+    missing = required - set(cmap.columns)
+    if missing:
+        raise ValueError(f"{path}: missing column(s) {sorted(missing)}")
+    bad = cmap.loc[~cmap["aggregate"].isin(_AGGREGATES), "id"].tolist()
+    if bad:
+        raise ValueError(f"{path}: column 'aggregate' must be one of {_AGGREGATES} (rows {bad})")
+    bad = cmap.loc[~cmap["band"].isin(("factor", "upper_bound")), "id"].tolist()
+    if bad:
+        raise ValueError(f"{path}: column 'band' must be factor or upper_bound (rows {bad})")
+    factors = pd.to_numeric(cmap["tolerance_factor"], errors="coerce")
+    if factors.isna().any() or (factors < 1).any():
+        raise ValueError(f"{path}: column 'tolerance_factor' must be a number >= 1")
+    if cmap["id"].duplicated().any():
+        raise ValueError(f"{path}: duplicated id(s) {sorted(cmap.loc[cmap['id'].duplicated(), 'id'])}")
+    return cmap.assign(tolerance_factor=factors)
+
+
+def paper_comparison(ref: pd.DataFrame, cmap: pd.DataFrame, table_dir: str | os.PathLike) -> pd.DataFrame:
+    """One row per paper number: ``id, source, quantity, unit, paper, ours, ratio, band, tolerance_factor,
+    within_tolerance, table, note``; ``ours`` read from the mapped cell of our tables, NaN where the query
+    selects no row (the configuration did not produce that case)."""
+    rows, cache = [], {}
+    for m in cmap.itertuples(index=False):
+        if m.id not in ref.index:
+            raise ValueError(f"comparison map: id {m.id!r} is not in the reference values")
+        path = Path(table_dir) / m.table
+        if path not in cache:
+            cache[path] = pd.read_csv(path)
+        sel = cache[path].query(m.query)
+        if m.column not in sel.columns:
+            raise ValueError(f"{path}: no column {m.column!r} (comparison map, id {m.id})")
+        if m.aggregate == "value" and len(sel) > 1:
+            raise ValueError(f"{path}: query {m.query!r} selects {len(sel)} rows, expected 1 (id {m.id})")
+        vals = sel[m.column].astype(float)
+        if sel.empty:  # the configuration did not produce this case (e.g. a reduced protocol): not compared
+            ours = math.nan
+        else:
+            ours = float(vals.iloc[0] if m.aggregate == "value" else getattr(vals, m.aggregate)())
+        r = ref.loc[m.id]
+        paper = float(r["value"])
+        ratio = ours / paper if paper != 0 else math.nan
+        f = float(m.tolerance_factor)
+        low = 0.0 if m.band == "upper_bound" else 1.0 / f
+        rows.append({
+            "id": m.id, "source": r["location"], "quantity": r["quantity"], "unit": r["unit"], "paper": paper,
+            "ours": ours, "ratio": ratio, "band": m.band, "tolerance_factor": f,
+            "within_tolerance": bool(math.isfinite(ratio) and low <= ratio <= f), "table": m.table,
+            "note": getattr(m, "note", ""),
+        })  # fmt: skip
+    return pd.DataFrame(rows)

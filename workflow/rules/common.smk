@@ -1,6 +1,7 @@
 # Loaded first: validates the configuration and the measured data before any
 # job is scheduled, and names the targets of every stage.
 
+import csv
 from pathlib import Path
 
 from mrcascade.config import validate_config
@@ -70,6 +71,7 @@ def all_targets():
         "results/figures/temperature_sweep.png",
         *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
         "results/recordings/seat_experiments.rrd",
+        "results/tables/paper_comparison.csv",
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
@@ -97,6 +99,8 @@ _SIMULATION_COMMON = ("network_update", "band_limit", "observer_pole_factor", "c
 SECTION4_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references")
 FIVE_FREQUENCY_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "record_every", "five_frequency")
 RECORDING_SAMPLE_TIME_S = config["simulation"]["record_every"] / config["control"]["rate_Hz"]
+with open("resources/paper_comparison.csv", newline="") as _f:
+    COMPARED_TABLES = sorted({f"results/tables/{row['table']}" for row in csv.DictReader(_f)})
 SEAT_SETTINGS = subset(config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road")))
 SEAT_SWEEP_SETTINGS = subset(
     config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads",
