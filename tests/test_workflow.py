@@ -138,6 +138,8 @@ EXPECTED = [
     "results/experiments/seat.parquet",
     *(f"paper_figs/fig{k}.{ext}" for k in (14, 15, 16, 17) for ext in ("pdf", "png")),
     "results/recordings/seat_experiments.rrd",
+    "results/tables/paper_comparison.csv",
+    "results/tables/paper_comparison.md",
 ]
 
 
@@ -247,6 +249,13 @@ def test_tables_have_the_promised_columns(run):
     assert len(claims) == 8 and set(claims["verdict"]) <= {"holds", "does not hold"}
     sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
     assert len(sweep) == 2 * 3 and sweep["temperature_C"].iloc[0] == 25.0
+    comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
+    mapped = pd.read_csv(ROOT / "resources/paper_comparison.csv")
+    assert comparison["id"].tolist() == mapped["id"].tolist()
+    absent = comparison.set_index("id").loc["table1_speed_f0.16"]  # not in the reduced protocol
+    assert np.isnan(absent["ours"]) and not absent["within_tolerance"]
+    t2_cell = comparison.set_index("id").loc["table2_fig11_max_error", "ours"]
+    assert t2_cell == pytest.approx(t2.loc[0, "max_error_kN"], rel=1e-5)
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
@@ -305,7 +314,7 @@ SIMULATION_RULES = {
 }  # fmt: skip
 SEAT_RULES = {
     "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
-    "record_seat",
+    "record_seat", "paper_comparison",
 }  # fmt: skip
 
 
@@ -365,7 +374,7 @@ SEAT_RULES = {
         ),
         (
             "simulation:\n  motion:\n    peak_speed_m_s: 0.3\n",
-            SIMULATION_RULES,
+            SIMULATION_RULES | {"paper_comparison"},
             {"section4_simulation", "five_frequency_study"},
         ),
         (
