@@ -232,6 +232,7 @@ seat:
   project_desired: true      # the desired force is limited to the band the models say the damper can reach (E28)
   passive_current_A: 0.3     # the passive baseline: a constant current [A] (E29)
   reference_filter_Hz: 100.0 # state-variable filter giving the triple-step law y*' and y*'' (E27) [Hz]
+  desired_lag_s: 0.005263    # first-order shaping of the desired force to the current driver's lag; 0: none (E30) [s]
   record_every: 10           # time series and recordings keep every n-th control step (1 kHz) [-]
   roads:                     # name -> road; settle_s: the measures start here [s]
     sine: {kind: sine, frequency_Hz: 2.5, amplitude_m: 0.05, ramp_s: 0.5, duration_s: 6.0, settle_s: 1.0}

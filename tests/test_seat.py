@@ -89,7 +89,7 @@ def test_passive_rig_is_the_testbed_on_the_seat_motion(default_config):
     assert np.all(res["current_cmd"][0] == 0.4) and np.abs(v).max() > 0.01
 
 
-def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_passive=0.3, T0=25.0):
+def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_passive=0.3, T0=25.0, lag_s=0.0):
     """The rig's closed loop of one run, step by step in Python (networks by predict_sample)."""
     law, smc = _law(), _smc()
     N = 20
@@ -106,7 +106,7 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
     hist = {"f": [q] * N, "i": [i_cmd] * N, "lo": [q] * N, "hi": [q] * N}
     xo = np.array([-q / law.plant.a, 0.0])
     smc_state, law_state = smc.initial_state(), None
-    rf = drf = 0.0
+    rf = drf = f_lag = 0.0
     sat = False
     rows = []
 
@@ -119,7 +119,10 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
         ym = q + offset + noise[j]
         smc_state, so = smc.step(smc_state, x_s, v_s, xb, vb, ab)
         lo_run, hi_run = fwd_at(0.0, x, v, hist["lo"][0]), fwd_at(1.0, x, v, hist["hi"][0])
-        f_des = min(max(so.force, min(lo_run, hi_run)), max(lo_run, hi_run))
+        f_band = min(max(so.force, min(lo_run, hi_run)), max(lo_run, hi_run))
+        gain = 1 - math.exp(-DT / lag_s) if lag_s else 1.0
+        f_lag = f_band if law_state is None else f_lag + gain * (f_band - f_lag)
+        f_des = f_lag
         if law_state is None:
             rf, law_state = f_des, law.initial_state(f_des, ym)
         ddrf = wf * wf * (f_des - rf) - 2 * wf * drf
@@ -151,16 +154,16 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
     return np.array(rows).T
 
 
-@pytest.mark.parametrize("lower", ["olc_im", "cascade"])
-def test_rig_kernel_equals_a_per_step_python_loop(default_config, random_frame, random_net, lower):
+@pytest.mark.parametrize(("lower", "lag_s"), [("olc_im", 0.0), ("cascade", 0.0), ("cascade", 0.005)])
+def test_rig_kernel_equals_a_per_step_python_loop(default_config, random_frame, random_net, lower, lag_s):
     tb = Testbed.from_config(default_config["testbed"])
     fwd, inv = random_net(random_frame(), q=5, seed=3), _inverse_net()
     n = 400
     base = _base(n, seed=1, amplitude=0.03)
     noise = 5.0 * np.random.default_rng(2).standard_normal(n)
     res = simulate_rig(tb, RIG, _smc(), _law(), fwd, inv, 20, [base], lower=lower, initial_temperature_C=25.0,
-                       force_noise_N=noise[None, :], force_offset_N=3.0)  # fmt: skip
-    ref = _reference_rig(tb, fwd, inv, base, lower, noise, 3.0)
+                       force_noise_N=noise[None, :], force_offset_N=3.0, desired_lag_s=lag_s)  # fmt: skip
+    ref = _reference_rig(tb, fwd, inv, base, lower, noise, 3.0, lag_s=lag_s)
     for row, name in enumerate(("f_des", "force", "current_cmd", "a_s", "x1_hat")):
         np.testing.assert_allclose(res[name][0], ref[row], rtol=1e-8, atol=1e-8 * (np.abs(ref[row]).max() + 1e-12),
                                    err_msg=name)  # fmt: skip

@@ -359,7 +359,8 @@ properties:
   seat:
     type: object
     additionalProperties: false
-    required: [rig, base_motion, vehicle, smc, project_desired, passive_current_A, reference_filter_Hz, record_every,
+    required: [rig, base_motion, vehicle, smc, project_desired, passive_current_A, reference_filter_Hz, desired_lag_s,
+               record_every,
                roads, table_roads, comfort_claim_road, fig16_road, fig17_road, temperature_sweep]
     properties:
       rig:
@@ -403,6 +404,7 @@ properties:
       project_desired: {type: boolean}
       passive_current_A: {$ref: "#/$defs/current"}
       reference_filter_Hz: {type: number, exclusiveMinimum: 0, maximum: 5000}
+      desired_lag_s: {type: number, minimum: 0, maximum: 1}
       record_every: {type: integer, minimum: 1, maximum: 1000}
       roads:
         type: object

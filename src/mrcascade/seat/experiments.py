@@ -115,6 +115,7 @@ class RigSetup:
             reference_filter_Hz=float(self.settings["reference_filter_Hz"]),
             observer_pole_factor=float(sim["observer_pole_factor"]), force_noise_N=noise,
             force_offset_N=float(sensors.force_offset_N), project_desired=bool(self.settings["project_desired"]),
+            desired_lag_s=float(self.settings["desired_lag_s"]),
         )  # fmt: skip
 
 

@@ -20,7 +20,10 @@ a genuine model-plant mismatch.  Every control step ``k`` (sample time ``dt``) r
 one-model-period delay line of :mod:`mrcascade.control.engine` (ERRATA.md, E22).  The triple-step law
 needs ``y*'`` and ``y*''``: ``F*`` is not differentiable (the SMC switches), so they come from a
 critically damped second-order state-variable filter on ``F*`` (bandwidth ``reference_filter_Hz``);
-the law tracks ``F*`` itself (ERRATA.md, E27).  The observer (two states of the identified linear
+the law tracks ``F*`` itself (ERRATA.md, E27).  ``F*`` is first limited to the band the forward network
+predicts along the motion under a constant lowest and highest current (E28), then passed through a
+first-order lag of ``desired_lag_s`` (the current driver's time constant by default, E30): the desired
+damping force of the tables is that shaped force.  The observer (two states of the identified linear
 block) is driven by the forward network's force for the applied current, as in the engine.
 
 The seat, base and piston states are known exactly to the controllers (an ideal rig sensor set); only
@@ -123,7 +126,8 @@ class RigResponse:
 
 @njit(cache=True, parallel=True)
 def _rig_kernel(
-    lower, band, project, n_factor, dt, P, T0, i_passive, m, ks, cp, smc, k_init, law, Ao, Bo, c_o, a_o, L, wf,
+    lower, band, project, lag_gain, n_factor, dt, P, T0, i_passive, m, ks, cp, smc, k_init, law, Ao, Bo, c_o, a_o, L,
+    wf,
     Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, xb, vb, ab, noise, offset, out,
 ):  # fmt: skip
     n_runs, n = xb.shape
@@ -144,6 +148,7 @@ def _rig_kernel(
         o2 = 0.0
         chi, k_a, reached, saturated = 0.0, k_init, False, False
         rf, drf = 0.0, 0.0  # reference filter states (F* estimate and its rate)
+        f_lag = 0.0
         e1_prev = 0.0
         started = False
         for k in range(n):
@@ -158,7 +163,11 @@ def _rig_kernel(
             lo_run = _network(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
             hi_run = _network(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
             lo_mem[slot], hi_mem[slot] = lo_run, hi_run
-            f_des = min(max(f_smc, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_smc
+            f_band = min(max(f_smc, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_smc
+            if not started:
+                f_lag = f_band
+            f_lag += lag_gain * (f_band - f_lag)  # first-order shaping of the demand (lag_gain = 1: none)
+            f_des = f_lag
             _forward_pre(Wf1, bf1, x, v, f_mem[slot], pre)
             fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
             fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
@@ -233,7 +242,7 @@ def simulate_rig(
     inverse_net: BPNetwork, model_rate_factor: int, base: list[BaseMotion], *, lower: LowerLevel,
     initial_temperature_C, passive_current_A: float = 0.5, i_range_A=(0.0, 1.0), band_limit: bool = True,
     reference_filter_Hz: float = 100.0, observer_pole_factor: float = 2.0, force_noise_N=None,
-    force_offset_N: float = 0.0, project_desired: bool = True,
+    force_offset_N: float = 0.0, project_desired: bool = True, desired_lag_s: float = 0.0,
 ) -> RigResponse:  # fmt: skip
     """Run the rig over each base motion (one run each, in parallel), with one lower level.
 
@@ -271,6 +280,11 @@ def simulate_rig(
         Load-cell noise [N].
     force_offset_N : float
         Load-cell offset [N].
+    project_desired : bool
+        Limit the SMC's force to the band the forward network predicts along the motion under a
+        constant lowest and highest current (ERRATA.md, E28).
+    desired_lag_s : float
+        Time constant of a first-order lag shaping the (limited) desired force [s]; 0: none (E30).
     """
     if lower not in LOWER_LEVELS:
         raise ValueError(f"lower must be one of {LOWER_LEVELS}, got {lower!r}")
@@ -295,10 +309,13 @@ def simulate_rig(
     Ao, Bo = zoh_matrices(law.plant, law.dt)
     L = observer_gain(law, observer_pole_factor).gain
     i_lo, i_hi = (float(i) for i in i_range_A)
+    if not (math.isfinite(desired_lag_s) and desired_lag_s >= 0):
+        raise ValueError(f"desired_lag_s must be finite and >= 0, got {desired_lag_s}")
+    lag_gain = 1.0 - math.exp(-law.dt / desired_lag_s) if desired_lag_s > 0 else 1.0
     out = np.empty((len(RIG_OUTPUTS), n_runs, n))
     _rig_kernel(
-        LOWER_LEVELS.index(lower), bool(band_limit), bool(project_desired), int(model_rate_factor), float(law.dt),
-        P, T0,
+        LOWER_LEVELS.index(lower), bool(band_limit), bool(project_desired), lag_gain, int(model_rate_factor),
+        float(law.dt), P, T0,
         float(passive_current_A), rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m, smc.coefficients(),
         smc.gains.k_init, law.coefficients(), Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L),
         2 * math.pi * float(reference_filter_Hz), *_folded(forward_net), *_folded(inverse_net), i_lo, i_hi,
