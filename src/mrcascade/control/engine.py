@@ -196,6 +196,29 @@ def _network(W1, b1, w2, b2, x0, x1, x2, x3):
 
 
 @njit(cache=True, inline="always")
+def _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_last, i_lo, i_hi):
+    """Current for the desired force ``u`` and whether it saturates: with ``band``, a force at or beyond an
+    edge of ``[min(fa, fb), max(fa, fb)]`` (the forward network at ``i_lo``, ``i_hi``) gets that edge's
+    current directly; otherwise the inverse network's current, clipped to ``[i_lo, i_hi]``."""
+    if band:
+        if u <= min(fa, fb):
+            return (i_lo if fa <= fb else i_hi), True
+        if u >= max(fa, fb):
+            return (i_hi if fb >= fa else i_lo), True
+    raw = _network(Wi1, bi1, wi2, bi2, x, v, u, i_last)
+    i_now = min(max(raw, i_lo), i_hi)
+    return i_now, i_now != raw
+
+
+@njit(cache=True, inline="always")
+def _observer_step(Ao, Bo, L, c_o, o1, o2, force, y_meas):
+    """One step of the predictor observer ``x_hat+ = Ao x_hat + Bo F + L (y - c x1_hat)``."""
+    innov = y_meas - c_o * o1
+    return (Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * force + L[0] * innov,
+            Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * force + L[1] * innov)  # fmt: skip
+
+
+@njit(cache=True, inline="always")
 def _forward_pre(W1, b1, x1, x2, x3, pre):
     """The forward network's hidden pre-activations without the current term, into ``pre``."""
     for j in range(W1.shape[0]):
@@ -246,20 +269,13 @@ def _closed_loop_kernel(
                 if static_net:
                     _forward_pre(Wf1, bf1, x[r, k], v[r, k], f_prev, pre)
                 if inverse_net:
-                    edge = False
+                    fa, fb = 0.0, 0.0
                     if band:
                         fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
                         fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
-                        if u <= min(fa, fb):
-                            i_now, edge = (i_lo if fa <= fb else i_hi), True
-                        elif u >= max(fa, fb):
-                            i_now, edge = (i_hi if fb >= fa else i_lo), True
-                    if edge:
-                        saturated = True
-                    else:
-                        raw = _network(Wi1, bi1, wi2, bi2, x[r, k], v[r, k], u, i_last)
-                        i_now = min(max(raw, i_lo), i_hi)
-                        saturated = i_now != raw
+                    i_now, saturated = _inverse_model(
+                        u, band, fa, fb, Wi1, bi1, wi2, bi2, x[r, k], v[r, k], i_last, i_lo, i_hi
+                    )
                 else:
                     i_now = cur[r, k]
                     saturated = False
@@ -278,10 +294,7 @@ def _closed_loop_kernel(
             out[_F, r, k] = F
             out[_X1H, r, k] = h1
             out[_X2H, r, k] = h2
-            innov = ym - c_o * o1
-            n1 = Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * F + L[0] * innov
-            n2 = Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * F + L[1] * innov
-            o1, o2 = n1, n2
+            o1, o2 = _observer_step(Ao, Bo, L, c_o, o1, o2, F, ym)
             q1 = Ad[0, 0] * p1 + Ad[0, 1] * p2 + Bd[0] * F
             q2 = Ad[1, 0] * p1 + Ad[1, 1] * p2 + Bd[1] * F
             p1, p2 = q1, q2

@@ -42,7 +42,16 @@ import pandas as pd
 from numba import njit, prange
 
 from ..control.barrier_smc import BarrierSMC, barrier_smc_update
-from ..control.engine import _forward_at, _forward_pre, _law_update, _network, observer_gain, zoh_matrices
+from ..control.engine import (
+    _forward_at,
+    _forward_pre,
+    _inverse_model,
+    _law_update,
+    _network,
+    _observer_step,
+    observer_gain,
+    zoh_matrices,
+)  # fmt: skip
 from ..control.triple_step import TripleStepLaw
 from ..identification.bpnet import BPNetwork
 from ..testbed import kernel as tk
@@ -181,18 +190,7 @@ def _rig_kernel(
                 i_cmd = i_passive
                 saturated = False
             else:
-                edge = False
-                if band:
-                    if u <= min(fa, fb):
-                        i_cmd, edge = (i_lo if fa <= fb else i_hi), True
-                    elif u >= max(fa, fb):
-                        i_cmd, edge = (i_hi if fb >= fa else i_lo), True
-                if edge:
-                    saturated = True
-                else:
-                    raw = _network(Wi1, bi1, wi2, bi2, x, v, u, i_mem[slot])
-                    i_cmd = min(max(raw, i_lo), i_hi)
-                    saturated = i_cmd != raw
+                i_cmd, saturated = _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_mem[slot], i_lo, i_hi)
             F_hat = _forward_at(Wf1, pre, wf2, bf2, i_cmd)
             i_mem[slot] = i_cmd
             f_mem[slot] = F_hat
@@ -219,10 +217,7 @@ def _rig_kernel(
             out[R_X2, r, k] = o2
             out[R_SIG, r, k] = sigma
             out[R_GAIN, r, k] = gain
-            innov = ym - c_o * o1
-            n1 = Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * F_hat + L[0] * innov
-            n2 = Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * F_hat + L[1] * innov
-            o1, o2 = n1, n2
+            o1, o2 = _observer_step(Ao, Bo, L, c_o, o1, o2, F_hat, ym)
             rf, drf = rf + dt * drf, drf + dt * ddrf
             if k + 1 < n:
                 v_s = v_s + dt * a_s
