@@ -7,6 +7,7 @@ objects and call one of these.  They are usable (and tested) without Snakemake.
 
 from __future__ import annotations
 
+import importlib
 import json
 import logging
 import os
@@ -14,15 +15,29 @@ from pathlib import Path
 
 import pandas as pd
 
-from . import figures, tables
 from .data import atomic_write, read_measured_files, read_parquet, write_parquet
-from .protocol import generate_protocol, heat_testbed
-from .recording import write_recording
-from .testbed.calibration import CalibrationSettings, calibrate
-from .testbed.params import as_dict
-from .testbed.rig import Testbed
 
 log = logging.getLogger(__name__)
+
+
+class _LazyModule:
+    """A module imported on first attribute access: each workflow job imports only what its entry point
+    uses (a figure job does not load scipy.signal, the testbed or torch)."""
+
+    def __init__(self, name: str):
+        self._name = name
+
+    def __getattr__(self, attr: str):
+        return getattr(importlib.import_module(self._name, __package__), attr)
+
+
+figures = _LazyModule(".figures")
+tables = _LazyModule(".tables")
+_protocol = _LazyModule(".protocol")
+_recording = _LazyModule(".recording")
+_calibration = _LazyModule(".testbed.calibration")
+_params = _LazyModule(".testbed.params")
+_rig = _LazyModule(".testbed.rig")
 
 
 def _free_run_test_nrmse(errors: pd.DataFrame) -> float:
@@ -44,17 +59,17 @@ def calibrate_testbed(
 ) -> None:  # fmt: skip
     """Fit the testbed's damper to the measured files; write testbed, table and fit series."""
     data = read_measured_files(files)
-    base = Testbed.from_config(testbed_cfg)
-    settings = CalibrationSettings.from_mapping(calibration_cfg)
+    base = _rig.Testbed.from_config(testbed_cfg)
+    settings = _calibration.CalibrationSettings.from_mapping(calibration_cfg)
     log.info("calibrating %s on %d files", settings.parameters, len(data.test_ids))
-    result = calibrate(base, data, settings)
+    result = _calibration.calibrate(base, data, settings)
     table = result.table
     summary = {
         "files": len(table),
         "nrmse_median": float(table["nrmse"].median()),
         "nrmse_max": float(table["nrmse"].max()),
         "fitted_parameters": list(settings.parameters),
-        "initial_damper": as_dict(result.initial),
+        "initial_damper": _params.as_dict(result.initial),
         "starts": [
             {
                 "overrides": f.start,
@@ -80,8 +95,8 @@ def calibrate_testbed(
 
 def heat(testbed_path: str, heating_cfg: dict, seed: int, data_out: str, state_out: str) -> None:
     """Run the heating programme; write its data and the hot state (temperature reached)."""
-    testbed = Testbed.load(testbed_path)
-    result = heat_testbed(testbed, heating_cfg, seed)
+    testbed = _rig.Testbed.load(testbed_path)
+    result = _protocol.heat_testbed(testbed, heating_cfg, seed)
     state = result.state(heating_cfg)
     log.info("heating: %s", state)
     write_parquet(result.data, data_out)
@@ -90,14 +105,14 @@ def heat(testbed_path: str, heating_cfg: dict, seed: int, data_out: str, state_o
 
 def generate(testbed_path: str, hot_state_path: str | None, protocol_cfg: dict, condition: str, seed: int, out: str):
     """Generate the protocol's data at ``condition`` (room: ambient start; hot: heated start)."""
-    testbed = Testbed.load(testbed_path)
+    testbed = _rig.Testbed.load(testbed_path)
     if condition == "hot":
         if hot_state_path is None:
             raise ValueError("the hot condition needs the hot state of the heating run")
         T0 = json.loads(Path(hot_state_path).read_text())["final_temperature_C"]
     else:
         T0 = testbed.thermal.ambient_C
-    data = generate_protocol(testbed, protocol_cfg, condition, seed, T0)
+    data = _protocol.generate_protocol(testbed, protocol_cfg, condition, seed, T0)
     log.info(
         "%s: %d tests, %d samples, start temperature %.2f degC", condition, len(data.test_ids), len(data.frame), T0
     )
@@ -107,7 +122,7 @@ def generate(testbed_path: str, hot_state_path: str | None, protocol_cfg: dict, 
 def record(data_path: str, views: dict, out: str) -> None:
     """Write every channel of a data set to a rerun recording with an embedded blueprint."""
     data = read_parquet(data_path)
-    write_recording(data.frame, out, application_id=f"mrcascade-{Path(out).stem}", views=views)
+    _recording.write_recording(data.frame, out, application_id=f"mrcascade-{Path(out).stem}", views=views)
 
 
 def validate_measured(
@@ -117,7 +132,7 @@ def validate_measured(
     """Free-run NRMSE of the calibrated testbed on every file of the validation folder, and with
     ``forward_path`` (a forward network trained on the measured calibration files) and
     ``linear_path`` the one-step and free-run NRMSE of the Hammerstein model on the same files."""
-    testbed = Testbed.load(testbed_path)
+    testbed = _rig.Testbed.load(testbed_path)
     data = read_measured_files(files)
     table = tables.measured_validation(testbed, data, calibration_files)
     held_out = table[~table["in_calibration"]]
@@ -172,7 +187,7 @@ def table1(data_path: str, reference_path: str, ramp_cycles: float, csv: str, md
 
 def testbed_characteristics(testbed_path: str, hot_state_path: str, room_path: str, reference_path: str,
                             cfg: dict, csv: str, md: str) -> None:  # fmt: skip
-    testbed = Testbed.load(testbed_path)
+    testbed = _rig.Testbed.load(testbed_path)
     heating = json.loads(Path(hot_state_path).read_text())
     table = tables.testbed_characteristics(
         testbed, heating, read_parquet(room_path), cfg, tables.read_reference_values(reference_path)
@@ -250,7 +265,7 @@ def identify_linear_block(
     if steps.empty:
         raise ValueError(f"{data_path}: no current-step tests to identify the linear block on")
     ident = identify(steps, QuasiStaticSettings.from_mapping(cfg), tuple(cfg["orders"]))
-    truth = Testbed.load(testbed_path).force_dynamics
+    truth = _rig.Testbed.load(testbed_path).force_dynamics
     log.info("linear block: %s from %d legs; static-map RMS %s", ident.model, len(ident.records.records),
              ident.records.map_rms_N)  # fmt: skip
     save_linear_block(ident.model, model_out, {
@@ -359,7 +374,7 @@ def record_predictions(path: str, views: dict, out: str) -> None:
     frame = pd.read_parquet(path)
     present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
     present = {title: cols for title, cols in present.items() if cols}  # views list every model's channels
-    write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
+    _recording.write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
 
 
 def train_inverse_model(
@@ -578,7 +593,7 @@ def record_simulation(path: str, views: dict, sample_time_s: float, out: str) ->
     present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
     present = {title: cols for title, cols in present.items() if cols}
     log.info("%s: every %d-th sample of %d runs", path, every, frame["test_id"].nunique())
-    write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
+    _recording.write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
 
 
 def _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cfg, seat_cfg, sim_cfg,
@@ -588,7 +603,7 @@ def _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cf
     from .seat.experiments import RigSetup
 
     return RigSetup.build(
-        Testbed.load(testbed_path), BPNetwork.load(forward_path), BPNetwork.load(inverse_path),
+        _rig.Testbed.load(testbed_path), BPNetwork.load(forward_path), BPNetwork.load(inverse_path),
         load_linear_block(linear_path), control_cfg, seat_cfg, sim_cfg, model_sample_time_s,
     )  # fmt: skip
 
