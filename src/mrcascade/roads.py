@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import fft, signal
 
-from mrcascade.signals import sample_times
+from mrcascade.signals import ramped_sine, sample_times
 
 #: ISO 8608 road classes: the geometric mean of each class's range of ``Gd(n0)`` [m^3] at
 #: ``n0 = 0.1`` cycles/m (waviness 2).
@@ -133,18 +133,12 @@ def sinusoidal_road(
         raise ValueError(f"frequency_Hz = {frequency_Hz} Hz is not below the Nyquist frequency {rate_Hz / 2} Hz")
     if not (math.isfinite(ramp_s) and 0 <= ramp_s <= duration_s):
         raise ValueError(f"ramp_s must lie in [0, duration_s = {duration_s}] s, got {ramp_s}")
-    w = 2 * math.pi * frequency_Hz
-    env, denv = np.ones_like(t), np.zeros_like(t)
-    if ramp_s > 0:
-        m = t < ramp_s
-        phase = 0.5 * math.pi * t[m] / ramp_s
-        env[m] = np.sin(phase) ** 2
-        denv[m] = math.pi / ramp_s * np.sin(phase) * np.cos(phase)
+    z, dz = ramped_sine(t, amplitude_m, frequency_Hz, ramp_s)
     return RoadProfile(
         "sinusoid",
         t,
-        amplitude_m * env * np.sin(w * t),
-        amplitude_m * (denv * np.sin(w * t) + env * w * np.cos(w * t)),
+        z,
+        dz,
         math.nan,
         {"frequency_Hz": frequency_Hz, "amplitude_m": amplitude_m, "ramp_s": ramp_s},
     )

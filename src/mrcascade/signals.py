@@ -52,6 +52,36 @@ def sample_times(duration_s: float, rate_Hz: float) -> np.ndarray:
     return np.arange(n) / rate_Hz
 
 
+def ramped_sine(t: np.ndarray, amplitude: float, frequency_Hz: float, ramp_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """``A e(t) sin(2 pi f t)`` and its exact time derivative, the envelope ``e`` rising as
+    ``sin(pi t / (2 T_r))**2`` over the first ``ramp_s`` = ``T_r`` seconds and 1 afterwards.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        Time [s].
+    amplitude : float
+        ``A``, in the signal's unit (e.g. [m]).
+    frequency_Hz : float
+        ``f`` [Hz].
+    ramp_s : float
+        Ramp-in duration [s]; 0 starts at full amplitude.
+
+    Returns
+    -------
+    tuple of numpy.ndarray
+        The signal and its derivative [unit, unit/s].
+    """
+    w = 2 * math.pi * frequency_Hz
+    env, denv = np.ones_like(t), np.zeros_like(t)
+    if ramp_s > 0:
+        m = t < ramp_s
+        phase = 0.5 * math.pi * t[m] / ramp_s
+        env[m] = np.sin(phase) ** 2
+        denv[m] = math.pi / ramp_s * np.sin(phase) * np.cos(phase)
+    return amplitude * env * np.sin(w * t), amplitude * (denv * np.sin(w * t) + env * w * np.cos(w * t))
+
+
 def sine_stroke(
     test_id: str,
     frequency_Hz: float,
@@ -84,21 +114,14 @@ def sine_stroke(
     ramp_cycles : float
         Duration of the amplitude ramp-in, in stroke cycles [-]; 0 starts at full speed.
     """
-    t_ramp = ramp_cycles / frequency_Hz
     t = sample_times((cycles + ramp_cycles) / frequency_Hz, rate_Hz)
-    w = 2 * math.pi * frequency_Hz
-    env, denv = np.ones_like(t), np.zeros_like(t)
-    if t_ramp > 0:
-        m = t < t_ramp
-        phase = 0.5 * math.pi * t[m] / t_ramp
-        env[m] = np.sin(phase) ** 2
-        denv[m] = math.pi / t_ramp * np.sin(phase) * np.cos(phase)
+    x, v = ramped_sine(t, amplitude_m, frequency_Hz, ramp_cycles / frequency_Hz)
     return Excitation(
         test_id,
         kind,
         t,
-        amplitude_m * env * np.sin(w * t),
-        amplitude_m * (denv * np.sin(w * t) + env * w * np.cos(w * t)),
+        x,
+        v,
         np.full_like(t, current_A),
         {"frequency_Hz": frequency_Hz, "amplitude_m": amplitude_m, "current_level_A": current_A},
     )
