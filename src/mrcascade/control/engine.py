@@ -54,6 +54,7 @@ from numba import njit, prange
 from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
+from ..identification.inverse import fast_tanh, network4
 from ..identification.linear_block import SecondOrder
 from .triple_step import PlantModel, TripleStepLaw, error_poles, triple_step_update
 
@@ -181,21 +182,6 @@ _law_update = njit(cache=True)(triple_step_update)
 
 
 @njit(cache=True, inline="always")
-def _tanh(a):
-    # tanh through one exp: about twice as fast as libm's tanh, within 4e-16 of it (exp(2a) = inf gives 1)
-    return 1.0 - 2.0 / (math.exp(2.0 * a) + 1.0)
-
-
-@njit(cache=True, inline="always")
-def _network(W1, b1, w2, b2, x0, x1, x2, x3):
-    """A 4-input tanh network on folded weights (as :func:`~mrcascade.identification.inverse.network4`)."""
-    out = b2
-    for j in range(W1.shape[0]):
-        out += w2[j] * _tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
-    return out
-
-
-@njit(cache=True, inline="always")
 def _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_last, i_lo, i_hi):
     """Current for the desired force ``u`` and whether it saturates: with ``band``, a force at or beyond an
     edge of ``[min(fa, fb), max(fa, fb)]`` (the forward network at ``i_lo``, ``i_hi``) gets that edge's
@@ -205,7 +191,7 @@ def _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_last, i_lo, i_hi
             return (i_lo if fa <= fb else i_hi), True
         if u >= max(fa, fb):
             return (i_hi if fb >= fa else i_lo), True
-    raw = _network(Wi1, bi1, wi2, bi2, x, v, u, i_last)
+    raw = network4(Wi1, bi1, wi2, bi2, x, v, u, i_last)
     i_now = min(max(raw, i_lo), i_hi)
     return i_now, i_now != raw
 
@@ -230,7 +216,7 @@ def _forward_at(W1, pre, w2, b2, current):
     """The forward network's output at ``current`` from the shared pre-activations."""
     out = b2
     for j in range(W1.shape[0]):
-        out += w2[j] * _tanh(pre[j] + W1[j, 0] * current)
+        out += w2[j] * fast_tanh(pre[j] + W1[j, 0] * current)
     return out
 
 

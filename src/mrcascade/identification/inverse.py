@@ -421,12 +421,18 @@ def identify_inverse(
 # --------------------------------------------------------------------------- free run of the inverse
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def fast_tanh(a):
+    """``tanh(a)`` through one exp: about twice as fast as libm's, within 4e-16 of it (``exp(2a) = inf`` gives 1)."""
+    return 1.0 - 2.0 / (math.exp(2.0 * a) + 1.0)
+
+
+@njit(cache=True, inline="always")
 def network4(W1, b1, w2, b2, x0, x1, x2, x3):
     """Output of a 4-input tanh network on normalised inputs (folded weights), compiled."""
     out = b2
     for j in range(W1.shape[0]):
-        out += w2[j] * math.tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
+        out += w2[j] * fast_tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
     return out
 
 

@@ -47,13 +47,13 @@ from ..control.engine import (
     _forward_pre,
     _inverse_model,
     _law_update,
-    _network,
     _observer_step,
     observer_gain,
     zoh_matrices,
 )  # fmt: skip
 from ..control.triple_step import TripleStepLaw
 from ..identification.bpnet import BPNetwork
+from ..identification.inverse import network4
 from ..testbed import kernel as tk
 from ..testbed.rig import Testbed
 from .vehicle import BaseMotion
@@ -169,8 +169,8 @@ def _rig_kernel(
             slot = k % n_factor
             # the model's force along this motion under a constant lowest / highest current (their own
             # delay lines): the band the desired force is projected on
-            lo_run = _network(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
-            hi_run = _network(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
+            lo_run = network4(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
+            hi_run = network4(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
             lo_mem[slot], hi_mem[slot] = lo_run, hi_run
             f_band = min(max(f_smc, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_smc
             if not started:
