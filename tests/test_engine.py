@@ -210,6 +210,8 @@ def test_invalid_arguments_are_rejected(random_frame, random_net):
         simulate_closed_loop(fwd, inv, LINEAR, law, 5, **{**ex, "dy_ref_N_s": None})
     with pytest.raises(ValueError, match="observer"):
         simulate_closed_loop(fwd, inv, LINEAR, law, 5, **ex, observer="kalman")
+    with pytest.raises(ValueError, match="forward_net is required"):  # the band needs the forward network
+        simulate_closed_loop(None, inv, LINEAR, law, 5, **ex, static="pass", band_limit=True)
 
 
 def test_observer_converges_from_a_wrong_state():

@@ -252,7 +252,7 @@ def _closed_loop_kernel(
                 # model period (n_factor steps) earlier; hold: at the model samples only, held in between
                 slot = k % n_factor if delay_line else 0
                 f_prev, i_last = f_mem[slot], i_mem[slot]
-                if static_net:
+                if static_net or band:
                     _forward_pre(Wf1, bf1, x[r, k], v[r, k], f_prev, pre)
                 if inverse_net:
                     fa, fb = 0.0, 0.0
@@ -528,7 +528,7 @@ def simulate_closed_loop(
     force0 = _per_run(force0_N, "force0_N", n_runs)
     current0 = _per_run(i_lo if current0_A is None else current0_A, "current0_A", n_runs)
 
-    fwd = _folded(forward_net, "forward_net", static == "network")
+    fwd = _folded(forward_net, "forward_net", static == "network" or bool(band_limit))
     inv = _folded(inverse_net, "inverse_net", inverse == "network")
     dt_c = law.dt
     plant = PlantModel.from_second_order(linear)
