@@ -26,6 +26,15 @@ def test_default_and_reduced_configs_are_valid(default_config):
         (("testbed", "force_dynamics", "damping_ratio"), -0.4, "testbed.force_dynamics.damping_ratio", "minimum"),
         (("calibration", "parameters"), ["alpha_a", "alpha_z"], "calibration.parameters[1]", "is not one of"),
         (("seed",), 1.5, "seed", "not of type 'integer'"),
+        (("control", "rate_Hz"), 3333.0, "control.rate_Hz", "whole number of control steps"),
+        (("simulation", "current_range_A"), [1.0, 0.0], "simulation.current_range_A", "lowest current"),
+        (("simulation", "references", "fig11", "settle_s"), 5.0, "simulation.references.fig11.settle_s", "below"),
+        (("simulation", "five_frequency", "settle_cycles"), 9, "simulation.five_frequency.settle_cycles", "below"),
+        (("simulation", "network_update"), "zoh", "simulation.network_update", "is not one of"),
+        (("seat", "table_roads"), ["sine", "gravel"], "seat.table_roads", "['gravel'] not in seat.roads"),
+        (("seat", "temperature_sweep", "road"), "gravel", "seat.temperature_sweep.road", "not in seat.roads"),
+        (("seat", "roads", "sine", "settle_s"), 7.0, "seat.roads.sine.settle_s", "below its duration_s"),
+        (("seat", "rig", "mass_kg"), -80.0, "seat.rig.mass_kg", "minimum"),
     ],
 )
 def test_bad_values_name_their_key(config, path, value, key, words):

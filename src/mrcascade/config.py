@@ -15,6 +15,8 @@ from pathlib import Path
 import jsonschema
 import yaml
 
+from .control.rates import model_rate_factor
+
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
 
@@ -103,12 +105,12 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
         if road["settle_s"] >= road["duration_s"]:
             raise ConfigError(f"config key seat.roads.{name}.settle_s: must be below its duration_s")
     model_dt = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
-    steps = model_dt * config["control"]["rate_Hz"]
-    if abs(steps - round(steps)) > 1e-6 or round(steps) < 1:
+    try:
+        model_rate_factor(model_dt, config["control"]["rate_Hz"])
+    except ValueError as err:
         raise ConfigError(
-            f"config key control.rate_Hz: the model sample time {model_dt:g} s (identification.decimate / "
-            "testbed.sensors.rate_Hz) must be a whole number of control steps"
-        )
+            f"config key control.rate_Hz: {err} (model sample time = identification.decimate / testbed.sensors.rate_Hz)"
+        ) from None
     return config
 
 

@@ -459,28 +459,16 @@ def controller_analysis(
 
 def _tracking_setup(forward_path: str, inverse_path: str, linear_path: str, control_cfg: dict, sim_cfg: dict,
                     model_sample_time_s: float):  # fmt: skip
+    from .control.rates import model_rate_factor
     from .control.section4 import TrackingSetup
-    from .control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
+    from .control.triple_step import PlantModel, TripleStepLaw
     from .identification.bpnet import BPNetwork
     from .identification.hammerstein import load_linear_block
 
     linear = load_linear_block(linear_path)
-    dt = 1.0 / float(control_cfg["rate_Hz"])
-    factor = model_sample_time_s / dt
-    if abs(factor - round(factor)) > 1e-6 or round(factor) < 1:
-        raise ValueError(
-            f"control.rate_Hz = {control_cfg['rate_Hz']} Hz: the model sample time {model_sample_time_s} s "
-            "must be a whole number of control steps"
-        )
-    law = TripleStepLaw(
-        plant=PlantModel.from_second_order(linear),
-        gains=TripleStepGains.from_mapping(control_cfg["gains"]),
-        dt=dt,
-        form=control_cfg["law"]["form"],
-        output_gain=control_cfg["law"]["output_gain"],
-    )
-    return TrackingSetup(BPNetwork.load(forward_path), BPNetwork.load(inverse_path), linear, law, round(factor),
-                         sim_cfg)  # fmt: skip
+    law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), control_cfg)
+    factor = model_rate_factor(model_sample_time_s, control_cfg["rate_Hz"])
+    return TrackingSetup(BPNetwork.load(forward_path), BPNetwork.load(inverse_path), linear, law, factor, sim_cfg)
 
 
 def section4_simulation(

@@ -446,6 +446,14 @@ class TripleStepLaw:
             raise ValueError(f"dt must be finite and > 0, got {dt}")
         object.__setattr__(self, "dt", dt)
 
+    @classmethod
+    def from_mapping(cls, plant: PlantModel, mapping: Mapping) -> TripleStepLaw:
+        """The law on ``plant`` from config ``control``: ``gains`` (``k0``, ``k1``, ``k2``), ``law``
+        (``form``, ``output_gain``) and ``rate_Hz`` [Hz] (``dt = 1 / rate_Hz``)."""
+        return cls(plant=plant, gains=TripleStepGains.from_mapping(mapping["gains"]),
+                   dt=1.0 / float(mapping["rate_Hz"]), form=mapping["law"]["form"],
+                   output_gain=mapping["law"]["output_gain"])  # fmt: skip
+
     @property
     def feedback(self) -> FeedbackCoefficients:
         """``kp`` [1/s^2], ``ki`` [1/s^3], ``kd`` [1/s] of the chosen form."""

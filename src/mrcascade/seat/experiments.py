@@ -17,7 +17,8 @@ import pandas as pd
 
 from ..comfort import ride_comfort
 from ..control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
-from ..control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
+from ..control.rates import model_rate_factor
+from ..control.triple_step import PlantModel, TripleStepLaw
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from ..roads import RoadProfile, bump_road, iso8608_road, sinusoidal_road
@@ -82,10 +83,8 @@ class RigSetup:
 
     @classmethod
     def build(cls, testbed, forward_net, inverse_net, linear, control_cfg, seat_cfg, sim_cfg, model_sample_time_s):
-        dt = 1.0 / float(control_cfg["rate_Hz"])
-        law = TripleStepLaw(plant=PlantModel.from_second_order(linear),
-                            gains=TripleStepGains.from_mapping(control_cfg["gains"]), dt=dt,
-                            form=control_cfg["law"]["form"], output_gain=control_cfg["law"]["output_gain"])  # fmt: skip
+        law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), control_cfg)
+        dt = law.dt
         rig = SeatRig.from_mapping(seat_cfg["rig"])
         smc_cfg = seat_cfg["smc"]
         smc = BarrierSMC(
@@ -94,7 +93,7 @@ class RigSetup:
             surface=smc_cfg["surface"], switching=smc_cfg["switching"],
         )  # fmt: skip
         vehicle = QuarterVehicle.from_mapping(seat_cfg["vehicle"]) if seat_cfg["base_motion"] == "vehicle" else None
-        factor = round(model_sample_time_s / dt)
+        factor = model_rate_factor(model_sample_time_s, control_cfg["rate_Hz"])
         return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat_cfg, sim_cfg)
 
     def base_motion(self, road: RoadProfile) -> BaseMotion:
