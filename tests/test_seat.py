@@ -179,7 +179,9 @@ def test_claims_follow_the_tables():
     t5, t6 = _t(roads, [0.1, 0.3], [1.2e-3, 1.3e-3]), _t(roads, [0.3, 0.2], [4e-3, 5e-3])
     comfort = pd.DataFrame({"condition": "hot", "road": "bump30", "controller": ["passive", "olc_im", "cascade"],
                             "wk_rms_accel_m_s2": [1.0, 1.2, 0.8]})  # fmt: skip
-    c = claims_table(t3, t4, t5, t6, comfort, "bump30", {"tables": "T", "comfort": "C"}).set_index("claim")
+    files = {"table3": "T3", "table4": "T4", "table5": "T5", "table6": "T6", "comfort": "C"}
+    c = claims_table(t3, t4, t5, t6, comfort, "bump30", files).set_index("claim")
     v = c["verdict"].tolist()
     assert v == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds"]
-    assert "random: 0.3 vs 0.2" in c["evidence"].iloc[2]
+    assert c["evidence"].iloc[2] == "T5, T6 (sine: 0.1 vs 0.3; random: 0.3 vs 0.2)"
+    assert c["evidence"].iloc[4].startswith("T4, T6 (") and c["evidence"].iloc[6].startswith("C (")

@@ -118,11 +118,12 @@ class RigSetup:
         )  # fmt: skip
 
 
-def _equal_length(roads: dict[str, RoadProfile]) -> dict[int, list[str]]:
+def _equal_length(roads: dict[str, RoadProfile]) -> list[list[str]]:
+    """The road names grouped by run length: each group is one batched rig call."""
     groups: dict[int, list[str]] = {}
     for name, road in roads.items():
         groups.setdefault(road.time_s.size, []).append(name)
-    return groups
+    return list(groups.values())
 
 
 def run_experiments(setup: RigSetup, roads: dict[str, RoadProfile], temperatures: Mapping[str, float],
@@ -132,7 +133,7 @@ def run_experiments(setup: RigSetup, roads: dict[str, RoadProfile], temperatures
     out = {}
     for condition, temperature in temperatures.items():
         for lower in LOWER_LEVELS:
-            for _, names in _equal_length(roads).items():
+            for names in _equal_length(roads):
                 resp = setup.run([bases[n] for n in names], lower, temperature, seed)
                 for j, name in enumerate(names):
                     f = resp.frame(j)
@@ -192,25 +193,32 @@ def temperature_sweep(setup: RigSetup, road: RoadProfile, temperatures_C, settle
 
 
 def claims_table(t3, t4, t5, t6, comfort: pd.DataFrame, hot_bump_road: str, files: Mapping[str, str]) -> pd.DataFrame:
-    """The paper's Section 5 claims, checked on our tables: ``claim``, ``verdict``, ``evidence``."""
+    """The paper's Section 5 claims, checked on our tables: ``claim``, ``verdict``, ``evidence``.
+
+    ``files`` names the evidence files: ``table3`` ... ``table6`` and ``comfort``.
+    """
 
     def verdict(ok: bool) -> str:
         return "holds" if ok else "does not hold"
 
     rows = []
-    for cond, cas, olc in (("room temperature", t3, t4), ("high temperature", t5, t6)):
+    for cond, cas, olc, where in (("room temperature", t3, t4, f"{files['table3']}, {files['table4']}"),
+                                  ("high temperature", t5, t6, f"{files['table5']}, {files['table6']}")):  # fmt: skip
         for q, label in (("max_error_kN", "maximum error"), ("mse_kN2", "MSE")):
             ok = bool((cas[q].to_numpy() < olc[q].to_numpy()).all())
             detail = "; ".join(f"{r}: {a:.4g} vs {b:.4g}" for r, a, b in zip(cas["road"], cas[q], olc[q], strict=True))
             rows.append({"claim": f"cascade has a lower {label} than OLC-IM on every road at {cond}",
-                         "verdict": verdict(ok), "evidence": f"{files['tables']} ({detail})"})  # fmt: skip
-    for name, room, hot, want_big in (("OLC-IM", t4, t6, True), ("cascade", t3, t5, False)):
+                         "verdict": verdict(ok), "evidence": f"{where} ({detail})"})  # fmt: skip
+    for name, room, hot, want_big, where in (
+        ("OLC-IM", t4, t6, True, f"{files['table4']}, {files['table6']}"),
+        ("cascade", t3, t5, False, f"{files['table3']}, {files['table5']}"),
+    ):
         growth = hot["mse_kN2"].to_numpy() / room["mse_kN2"].to_numpy()
         ok = bool((growth > 1.5).all()) if want_big else bool((growth < 1.5).all())
         rel = "more" if want_big else "less"
         detail = "; ".join(f"{r}: x{g:.3g}" for r, g in zip(room["road"], growth, strict=True))
         rows.append({"claim": f"{name}'s MSE grows by {rel} than 1.5x from room to high temperature",
-                     "verdict": verdict(ok), "evidence": f"{files['tables']} ({detail})"})  # fmt: skip
+                     "verdict": verdict(ok), "evidence": f"{where} ({detail})"})  # fmt: skip
     sel = comfort[(comfort["condition"] == "hot") & (comfort["road"] == hot_bump_road)].set_index("controller")
     aw = sel["wk_rms_accel_m_s2"]
     rows.append({
