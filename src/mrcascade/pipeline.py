@@ -369,12 +369,18 @@ def fig07(predictions_path: str, paths: list[str]) -> None:
     figures.fig07(pd.read_parquet(predictions_path), paths)
 
 
+def _present_views(views: dict, frame: pd.DataFrame) -> dict:
+    """The views with only the channels ``frame`` has (a views list names every model's channels); empty
+    views dropped."""
+    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
+    return {title: cols for title, cols in present.items() if cols}
+
+
 def record_predictions(path: str, views: dict, out: str) -> None:
     """Write a predictions file (long format, one row per sample) to a rerun recording."""
     frame = pd.read_parquet(path)
-    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
-    present = {title: cols for title, cols in present.items() if cols}  # views list every model's channels
-    _recording.write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
+    _recording.write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}",
+                               views=_present_views(views, frame))  # fmt: skip
 
 
 def train_inverse_model(
@@ -578,8 +584,7 @@ def record_simulation(path: str, views: dict, sample_time_s: float, out: str) ->
     dt = float(frame.groupby("test_id", sort=False)["time_s"].apply(lambda t: t.diff().median()).min())
     every = max(1, round(sample_time_s / dt))
     frame = frame[frame.groupby("test_id", sort=False).cumcount() % every == 0]
-    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
-    present = {title: cols for title, cols in present.items() if cols}
+    present = _present_views(views, frame)
     log.info("%s: every %d-th sample of %d runs", path, every, frame["test_id"].nunique())
     _recording.write_recording(frame, out, application_id=f"mrcascade-{Path(out).stem}", views=present)
 
@@ -643,7 +648,7 @@ def seat_experiments(
         *made,
         comfort,
         seat_cfg["comfort_claim_road"],
-        {"tables": "results/tables/table3-6.csv", "comfort": "results/tables/ride_comfort.csv"},
+        {**{f"table{k}": table_paths[2 * (k - 3)] for k in (3, 4, 5, 6)}, "comfort": comfort_csv},
     )
     tables.write_table(claims, claims_csv, claims_md, "The paper's Section 5 claims, checked on our results")
     log.info("claims:\n%s", claims.to_string())
