@@ -97,7 +97,7 @@ def test_tracking_metrics_by_hand():
     assert outside_band_fraction(ref, ref + 1, ref + 2) == 1.0
 
 
-def test_band_brackets_the_constant_current_forces_and_the_motion_choice(random_frame, random_net):
+def test_motion_choice_reports_the_band_share_of_the_chosen_motion(random_frame, random_net):
     fwd, law = random_net(random_frame(), q=5, seed=3), _law()
     t = np.arange(0.0, 0.4, law.dt)
     motion, table = choose_motion(SINE, t, fwd, LINEAR, law, 5, peak_speed_m_s=0.262, leads_s=[0.0, 3e-3, 6e-3],
@@ -107,7 +107,10 @@ def test_band_brackets_the_constant_current_forces_and_the_motion_choice(random_
     assert best["outside_band_pct"] == table["outside_band_pct"].min()
     assert motion.lead_s == pytest.approx(1e-3 * best["lead_ms"])
     lo, hi = achievable_band(fwd, LINEAR, law, 5, motion)
-    assert np.all(lo <= hi) and np.any(lo < hi)
+    y = reference_signal(SINE, t)[0]
+    # the table's share is the band of the returned motion, measured after the settle time
+    assert 100.0 * outside_band_fraction(y, lo, hi, t >= 0.2) == pytest.approx(best["outside_band_pct"])
+    assert np.any(lo < hi)
 
 
 def test_track_reference_runs_both_controllers_on_one_motion(random_frame, random_net):
