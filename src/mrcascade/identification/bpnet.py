@@ -458,18 +458,25 @@ def network_output(theta: torch.Tensor, Xn: torch.Tensor, *, n_inputs: int, n_hi
     return torch.tanh(Xn @ W1.T + b1) @ w2 + b2
 
 
-def output_jacobian(theta: torch.Tensor, Xn: torch.Tensor, *, n_inputs: int, n_hidden: int) -> torch.Tensor:
+def output_jacobian(
+    theta: torch.Tensor, Xn: torch.Tensor, *, n_inputs: int, n_hidden: int, out: torch.Tensor | None = None
+) -> torch.Tensor:
     """Analytic Jacobian of :func:`network_output` w.r.t. ``theta``, shape (n, p), dimensionless.
 
     With ``h = tanh(W1 x + b1)`` and ``g_j = w2_j (1 - h_j^2)``: ``dy/dW1_jk = g_j x_k``,
-    ``dy/db1_j = g_j``, ``dy/dw2_j = h_j``, ``dy/db2 = 1``.
+    ``dy/db1_j = g_j``, ``dy/dw2_j = h_j``, ``dy/db2 = 1``.  ``out``, a contiguous float64
+    (n, p) tensor, is filled and returned instead of a new one (the training loop reuses it).
     """
     W1, b1, w2, _ = _split(theta, n_inputs, n_hidden)
     h = torch.tanh(Xn @ W1.T + b1)
     g = w2 * (1.0 - h * h)
-    n = Xn.shape[0]
-    dW1 = (g[:, :, None] * Xn[:, None, :]).reshape(n, n_hidden * n_inputs)
-    return torch.cat([dW1, g, h, torch.ones((n, 1), dtype=Xn.dtype)], dim=1)
+    n, q, m = Xn.shape[0], n_hidden, n_inputs
+    J = torch.empty((n, q * m + 2 * q + 1), dtype=Xn.dtype) if out is None else out
+    torch.mul(g[:, :, None], Xn[:, None, :], out=J[:, : q * m].view(n, q, m))
+    J[:, q * m : q * m + q] = g
+    J[:, q * m + q : q * m + 2 * q] = h
+    J[:, -1] = 1.0
+    return J
 
 
 def initial_parameters(n_inputs: int, n_hidden: int, seed: int) -> np.ndarray:
@@ -759,10 +766,11 @@ def train_lm(
     prob = _problem(X, y, X_val, y_val, n_hidden, seed, input_names, output_name)
     m, q = prob.template.n_inputs, prob.template.n_hidden
 
+    J = torch.empty((prob.Xn.shape[0], prob.template.n_parameters), dtype=torch.float64)  # reused by every epoch
     with _torch_determinism(num_threads):
         run = levenberg_marquardt(
             lambda t: network_output(t, prob.Xn, n_inputs=m, n_hidden=q) - prob.yn,
-            lambda t: output_jacobian(t, prob.Xn, n_inputs=m, n_hidden=q),
+            lambda t: output_jacobian(t, prob.Xn, n_inputs=m, n_hidden=q, out=J),
             torch.tensor(prob.template.parameter_vector(), dtype=torch.float64),
             settings,
             prob.val_mse if prob.X_val is not None else None,
@@ -815,12 +823,12 @@ def levenberg_marquardt(residual, jacobian, theta0: torch.Tensor, settings: LMSe
     p = theta.shape[0]
     eye = torch.eye(p, dtype=torch.float64)
 
-    def loss(t: torch.Tensor) -> float:
+    def loss(t: torch.Tensor) -> tuple[float, torch.Tensor]:
         e = residual(t)
-        return float(torch.mean(e * e))
+        return float(torch.mean(e * e)), e
 
     mu = settings.mu0
-    perf = loss(theta)
+    perf, e = loss(theta)  # the residual at theta is kept: the next epoch's Jacobian step needs it
     best_val, best_theta, best_epoch, fails = math.inf, theta.clone(), 0, 0
     train_h, val_h, mu_h = [], [], []
 
@@ -848,7 +856,6 @@ def levenberg_marquardt(residual, jacobian, theta0: torch.Tensor, settings: LMSe
             reason = StopReason.MAX_EPOCHS
             break
         J = jacobian(theta)
-        e = residual(theta)
         JtJ, Jte = J.T @ J, J.T @ e
         if float(torch.linalg.vector_norm(Jte)) * 2.0 / e.shape[0] < settings.min_grad:
             reason = StopReason.MIN_GRAD
@@ -858,9 +865,9 @@ def levenberg_marquardt(residual, jacobian, theta0: torch.Tensor, settings: LMSe
             chol, info = torch.linalg.cholesky_ex(JtJ + mu * eye)
             if int(info) == 0:
                 trial = theta - torch.cholesky_solve(Jte[:, None], chol)[:, 0]
-                trial_perf = loss(trial)
+                trial_perf, trial_e = loss(trial)
                 if trial_perf < perf:  # NaN compares False: rejected
-                    theta, perf, accepted = trial, trial_perf, True
+                    theta, perf, e, accepted = trial, trial_perf, trial_e, True
                     mu = max(mu * settings.mu_dec, _MU_FLOOR)
                     break
             mu *= settings.mu_inc

@@ -72,8 +72,9 @@ class Trajectories:
 
 
 @njit(cache=True)
-def _simulate(Un, prev0, mask, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
-    T, B, m_ex = Un.shape
+def _simulate(Un, prev0, mask, rows, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
+    # Test-major layout (B, T, ...): each trajectory is contiguous in memory.
+    B, T, m_ex = Un.shape
     q, m = W1.shape
     p = q * m + 2 * q + 1
     S = np.zeros(p)
@@ -84,13 +85,11 @@ def _simulate(Un, prev0, mask, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
         prev = prev0[b]
         S[:] = 0.0
         for k in range(T):
-            if not mask[k, b]:
-                y_n[k, b] = 0.0
-                if want_jac:
-                    J[k, b, :] = 0.0
+            if not mask[b, k]:
+                y_n[b, k] = 0.0
                 continue
             for c in range(m_ex):
-                x[c] = Un[k, b, c]
+                x[c] = Un[b, k, c]
             x[m - 1] = prev
             out = b2
             g = 0.0
@@ -102,7 +101,7 @@ def _simulate(Un, prev0, mask, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
                 out += w2[j] * h[j]
                 dh[j] = w2[j] * (1.0 - h[j] * h[j])
                 g += dh[j] * W1[j, m - 1]
-            y_n[k, b] = out
+            y_n[b, k] = out
             if want_jac:
                 g *= rho
                 # S_k = D_k + g S_{k-1}; parameter order: W1 (row-major), b1, w2, b2
@@ -115,26 +114,45 @@ def _simulate(Un, prev0, mask, W1, b1, w2, b2, rho, kappa, want_jac, y_n, J):
                     i = q * m + q + j
                     S[i] = h[j] + g * S[i]
                 S[p - 1] = 1.0 + g * S[p - 1]
-                J[k, b, :] = S
+                J[rows[b, k], :] = S
             prev = rho * out + kappa
 
 
-def simulate(net: BPNetwork, traj: Trajectories, theta: np.ndarray | None = None, jacobian: bool = False):
-    """Free-run normalised output ``(T, B)`` of ``net`` (or of its parameters ``theta``), and with
-    ``jacobian`` its sensitivities ``(T, B, p)`` to the flat parameters (zero on padding)."""
+def _jacobian_rows(mask: np.ndarray) -> np.ndarray:
+    """Row of each real sample in the compact Jacobian (``mask``'s row-major order), -1 on padding;
+    returned test-major, shape (B, T), as the kernel reads it."""
+    return np.ascontiguousarray(np.where(mask, np.cumsum(mask.ravel()).reshape(mask.shape) - 1, -1).T)
+
+
+def _run(net: BPNetwork, traj: Trajectories, theta, J: np.ndarray | None, rows: np.ndarray | None) -> np.ndarray:
+    """Free-run normalised output ``(T, B)``; with ``J`` (shape (n_real, p)) its sensitivities are
+    written into ``J``, one row per real sample in the order of ``traj.mask[traj.mask]``."""
     net = net if theta is None else net.with_parameters(theta)
     lo_in, hi_in = net.input_scaler.lower, net.input_scaler.upper
     lo_out, hi_out = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
     rho = (hi_out - lo_out) / (hi_in[-1] - lo_in[-1])
     kappa = (lo_out - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
-    Un = np.ascontiguousarray((traj.U - lo_in[:-1]) / (hi_in[:-1] - lo_in[:-1]))
+    Un = np.ascontiguousarray(((traj.U - lo_in[:-1]) / (hi_in[:-1] - lo_in[:-1])).transpose(1, 0, 2))
     prev0 = (traj.y0 - lo_in[-1]) / (hi_in[-1] - lo_in[-1])
-    T, B, _ = Un.shape
-    y_n = np.empty((T, B))
-    J = np.empty((T, B, net.n_parameters)) if jacobian else np.empty((1, 1, 1))
-    _simulate(Un, prev0, traj.mask, np.ascontiguousarray(net.W1), net.b1, net.w2, float(net.b2),
-              rho, kappa, jacobian, y_n, J)  # fmt: skip
-    return (y_n, J) if jacobian else y_n
+    y_n = np.empty(traj.mask.shape[::-1])
+    want = J is not None
+    _simulate(Un, prev0, np.ascontiguousarray(traj.mask.T), rows if want else np.empty((1, 1), dtype=np.int64),
+              np.ascontiguousarray(net.W1), net.b1, net.w2, float(net.b2), rho, kappa, want, y_n,
+              J if want else np.empty((1, 1)))  # fmt: skip
+    return y_n.T
+
+
+def simulate(net: BPNetwork, traj: Trajectories, theta: np.ndarray | None = None, jacobian: bool = False):
+    """Free-run normalised output ``(T, B)`` of ``net`` (or of its parameters ``theta``), and with
+    ``jacobian`` its sensitivities ``(T, B, p)`` to the flat parameters (zero on padding)."""
+    if not jacobian:
+        return _run(net, traj, theta, None, None)
+    p = net.n_parameters
+    compact = np.empty((int(traj.mask.sum()), p))
+    y_n = _run(net, traj, theta, compact, _jacobian_rows(traj.mask))
+    J = np.zeros((*traj.mask.shape, p))
+    J[traj.mask] = compact
+    return y_n, J
 
 
 def free_run_mse(net: BPNetwork, traj: Trajectories) -> float:
@@ -162,9 +180,12 @@ def train_free_run(
         y_n = simulate(start, train, theta.numpy())
         return torch.from_numpy((y_n - target)[mask])
 
+    rows = _jacobian_rows(mask)
+    J = np.empty((int(mask.sum()), start.n_parameters))  # reused by every epoch
+
     def jacobian(theta: torch.Tensor) -> torch.Tensor:
-        _, J = simulate(start, train, theta.numpy(), jacobian=True)
-        return torch.from_numpy(J[mask])
+        _run(start, train, theta.numpy(), J, rows)
+        return torch.from_numpy(J)
 
     val_loss = None if val is None else (lambda th: free_run_mse(start.with_parameters(th), val))
     with _torch_determinism(1):
