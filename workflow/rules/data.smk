@@ -16,6 +16,7 @@ rule calibrate_testbed:
         calibration=config["calibration"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
         mem_mb=2000,
@@ -37,6 +38,7 @@ rule heat_testbed:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
         mem_mb=2000,
@@ -57,6 +59,7 @@ rule generate_data:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
         mem_mb=4000,

@@ -34,6 +34,7 @@ rule seat_experiments:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
         mem_mb=4000,

@@ -25,6 +25,7 @@ rule train_forward_model:
         identification=FORWARD_SETTINGS,
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
         mem_mb=4000,
@@ -157,6 +158,7 @@ rule identify_linear_block:
         linear_block=config["identification"]["linear_block"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
         mem_mb=2000,
@@ -278,6 +280,7 @@ rule train_inverse_model:
         identification=subset(config["identification"], "decimate", "train_fraction", "split_blocks", "inverse"),
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
         mem_mb=3000,

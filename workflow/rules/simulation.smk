@@ -56,6 +56,7 @@ rule section4_simulation:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
         mem_mb=3000,

@@ -1,0 +1,123 @@
+"""Wall time of the whole replication and of every stage.
+
+Runs the DAG from an empty ``results/`` in a work folder (by default a fresh
+temporary one holding links to the repository's config, resources and
+matplotlibrc, as the workflow tests do), then runs ``snakemake`` once more with
+everything up to date, and prints
+
+(a) the wall time of the full run and of the up-to-date run;
+(b) per stage (the rules file a rule is defined in): number of jobs, the summed
+    job time (the cores a stage keeps busy, in seconds) and the stage's span
+    (first job start to last job end, stages overlap);
+(c) the ten longest jobs.
+
+Job times come from Snakemake's own metadata (``.snakemake/metadata``).
+
+Usage::
+
+    python benchmarks/pipeline_stages.py [--configfile PATH] [--workdir DIR] [--cores N]
+
+``--workdir .`` runs in the repository itself (its ``results/`` must be empty
+or absent; nothing is deleted).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+
+
+def rule_stages() -> dict[str, str]:
+    """Rule name -> stage (the rules file that defines it, without ``.smk``)."""
+    stages = {}
+    for smk in sorted((ROOT / "workflow" / "rules").glob("*.smk")):
+        for name in re.findall(r"^rule (\w+):", smk.read_text(), flags=re.M):
+            stages[name] = smk.stem
+    return stages
+
+
+def job_times(workdir: Path) -> list[tuple[str, float, float]]:
+    """(rule, start, end) of every job of the last run in ``workdir`` [s since the epoch]."""
+    jobs = set()
+    for f in (workdir / ".snakemake" / "metadata").iterdir():
+        try:
+            meta = json.loads(f.read_text())
+        except (OSError, ValueError):
+            continue
+        if meta.get("starttime") and meta.get("endtime"):
+            jobs.add((meta["rule"], float(meta["starttime"]), float(meta["endtime"])))
+    return sorted(jobs, key=lambda j: j[1])
+
+
+def run(workdir: Path, configfile: str | None, cores: int) -> float:
+    cmd = [str(SNAKEMAKE), "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+           "--profile", str(ROOT / "profiles" / "default"), "--cores", str(cores)]  # fmt: skip
+    if configfile:
+        cmd += ["--configfile", str(Path(configfile).resolve())]
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        sys.exit(f"snakemake failed:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return wall
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--configfile", help="config overriding config/config.yaml (e.g. .test/config.yaml)")
+    ap.add_argument("--workdir", help="work folder (default: a new temporary folder)")
+    ap.add_argument("--cores", type=int, default=2)
+    args = ap.parse_args(argv)
+
+    if args.workdir:
+        workdir = Path(args.workdir).resolve()
+    else:
+        workdir = Path(tempfile.mkdtemp(prefix="mrcascade-bench-")) / "work"
+        workdir.mkdir(parents=True)
+        for name in ("config", "resources", "matplotlibrc", "ERRATA.md"):
+            (workdir / name).symlink_to(ROOT / name)
+    if (workdir / "results").exists() and any(p.is_file() and p.name != "README.md"
+                                              for p in (workdir / "results").rglob("*")):  # fmt: skip
+        sys.exit(f"{workdir / 'results'} is not empty: the benchmark times a run from scratch")
+
+    full = run(workdir, args.configfile, args.cores)
+    noop = run(workdir, args.configfile, args.cores)
+    stages = rule_stages()
+    jobs = job_times(workdir)
+    t_first = min(j[1] for j in jobs)
+
+    print(f"work folder: {workdir}")
+    print(f"config: config/config.yaml{' + ' + args.configfile if args.configfile else ''}, {args.cores} cores")
+    print(f"full run from an empty results/: {full:8.1f} s ({full / 60:.1f} min), {len(jobs)} jobs")
+    print(f"up-to-date run:                  {noop:8.1f} s")
+    print()
+    per_stage: dict[str, list[tuple[str, float, float]]] = defaultdict(list)
+    for rule, start, end in jobs:
+        per_stage[stages.get(rule, "?")].append((rule, start, end))
+    print(f"{'stage':16s} {'jobs':>5s} {'job time [s]':>13s} {'span [s]':>9s} {'from [s]':>9s} {'to [s]':>8s}")
+    for stage, items in sorted(per_stage.items(), key=lambda kv: min(j[1] for j in kv[1])):
+        busy = sum(e - s for _, s, e in items)
+        first, last = min(s for _, s, _ in items), max(e for _, _, e in items)
+        print(f"{stage:16s} {len(items):5d} {busy:13.1f} {last - first:9.1f} {first - t_first:9.1f} "
+              f"{last - t_first:8.1f}")  # fmt: skip
+    total = sum(e - s for _, s, e in jobs)
+    print(f"{'all':16s} {len(jobs):5d} {total:13.1f}")
+    print()
+    print("longest jobs:")
+    for rule, start, end in sorted(jobs, key=lambda j: j[1] - j[2])[:10]:
+        print(f"  {rule:32s} {end - start:7.1f} s  (start {start - t_first:7.1f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
