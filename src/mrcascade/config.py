@@ -9,6 +9,7 @@ than the maximum of 2``.
 
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -58,6 +59,9 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
         if e.validator == "required":
             raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
         raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
+    for where, value in _numbers(config):  # YAML's .nan and .inf pass every minimum and maximum of the schema
+        if not math.isfinite(value):
+            raise ConfigError(f"config key {dotted(where)}: {value} is not a finite number")
     sine = config["protocol"]["sine"]
     if len(sine["frequencies_Hz"]) != len(sine["peak_speeds_m_s"]):
         raise ConfigError(
@@ -75,6 +79,30 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     ]
     if missing:
         raise ConfigError(f"config key figures.fig02_currents_A: {missing} not in protocol.sine.currents_A")
+    figs = config["figures"]
+    for key in ("fig05_frequency_Hz", "fig06_frequency_Hz"):
+        if not any(abs(figs[key] - f) < 1e-12 for f in sine["frequencies_Hz"]):
+            raise ConfigError(f"config key figures.{key}: {figs[key]} is not one of protocol.sine.frequencies_Hz")
+    for key in ("fig05_currents_A", "fig06_current_A"):
+        wanted = figs[key] if isinstance(figs[key], list) else [figs[key]]
+        missing = [i for i in wanted if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])]
+        if missing:
+            raise ConfigError(f"config key figures.{key}: {missing} not in protocol.sine.currents_A")
+    sine_ids = {f"sine_f{f:.2f}Hz_i{i:.2f}A" for f in sine["frequencies_Hz"] for i in sine["currents_A"]}
+    if figs["fig09_test"] not in sine_ids:  # the ids of mrcascade.protocol.sine_test_id
+        raise ConfigError(
+            f"config key figures.fig09_test: {figs['fig09_test']!r} is not a test of protocol.sine "
+            f"(e.g. {min(sine_ids)!r})"
+        )
+    peak = config["identification"]["validation"]["peak_speed_m_s"]
+    amp_mm = sine["amplitude_mm"]
+    speeds = [v if amp_mm is None else 2 * math.pi * f * amp_mm * 1e-3
+              for f, v in zip(sine["frequencies_Hz"], sine["peak_speeds_m_s"], strict=True)]  # fmt: skip
+    if not any(abs(peak - v) <= 0.03 * abs(v) for v in speeds):  # the tolerance of hammerstein.peak_speed_tests
+        raise ConfigError(
+            f"config key identification.validation.peak_speed_m_s: {peak} is not the peak speed of a "
+            f"protocol.sine test ({', '.join(f'{v:.4g}' for v in speeds)} m/s)"
+        )
     sim = config["simulation"]
     i_lo, i_hi = sim["current_range_A"]
     if i_lo >= i_hi:
@@ -112,6 +140,18 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
             f"config key control.rate_Hz: {err} (model sample time = identification.decimate / testbed.sensors.rate_Hz)"
         ) from None
     return config
+
+
+def _numbers(node, path=()):
+    """``(path, value)`` of every float in a nested config (booleans and integers are always finite)."""
+    if isinstance(node, dict):
+        for k, v in node.items():
+            yield from _numbers(v, (*path, k))
+    elif isinstance(node, list):
+        for k, v in enumerate(node):
+            yield from _numbers(v, (*path, k))
+    elif isinstance(node, float):
+        yield path, node
 
 
 def load_config(path: str | os.PathLike, *overrides: str | os.PathLike) -> dict:

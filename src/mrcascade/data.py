@@ -216,6 +216,8 @@ def parse_measured_name(path: str | os.PathLike) -> MeasuredTestInfo:
         raise DataError(f"{path}: current {info.current_A} A in the file name is outside [0, 2] A")
     if info.frequency_Hz <= 0:
         raise DataError(f"{path}: frequency in the file name must be positive")
+    if info.amplitude_mm <= 0:
+        raise DataError(f"{path}: amplitude in the file name must be positive")
     return info
 
 
@@ -227,8 +229,9 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
     DataError
         Naming the file and the column for: an empty file, a wrong number of
         columns, a non-numeric entry, NaN, a time column that does not increase,
-        values outside the plausible range of the column's unit, and a velocity
-        column inconsistent with the displacement column.
+        values outside the plausible range of the column's unit, a displacement
+        far from the amplitude in the file name, and a velocity column
+        inconsistent with the displacement column.
     """
     path = Path(path)
     info = parse_measured_name(path)
@@ -246,7 +249,10 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
         try:
             rows.append([float(v) for v in parts])
         except ValueError:
-            raise DataError(f"{path}: line {lineno} has a non-numeric entry") from None
+            k = next(k for k, v in enumerate(parts) if not _is_number(v))
+            raise DataError(
+                f"{path}: line {lineno} has a non-numeric entry {parts[k]!r} in column {k + 1} '{MEASURED_COLUMNS[k]}'"
+            ) from None
     arr = np.asarray(rows)
     if len(arr) < 10:
         raise DataError(f"{path}: only {len(arr)} samples")
@@ -269,6 +275,12 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
                 f"{path}: column {k + 1} '{name}' peaks at {peak:g}, outside the plausible range "
                 f"[{lo:g}, {hi:g}] for that unit (wrong units?)"
             )
+    peak_mm = float(np.max(np.abs(x_mm)))
+    if not 0.5 <= peak_mm / info.amplitude_mm <= 2.0:  # in range for mm, but e.g. centimetres
+        raise DataError(
+            f"{path}: column 2 '{MEASURED_COLUMNS[1]}' peaks at {peak_mm:g}, not within a factor 2 of the "
+            f"{info.amplitude_mm:g} mm amplitude in the file name (wrong units?)"
+        )
     v_fd = np.gradient(x_mm, t)
     scale = float(np.dot(v_fd, v_mm) / np.dot(v_fd, v_fd))
     if not 0.5 < scale < 2.0:
@@ -292,6 +304,14 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
         }
     )
     return DamperData(conform(frame), str(path))
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> DamperData:

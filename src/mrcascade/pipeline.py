@@ -48,6 +48,22 @@ def _free_run_test_nrmse(errors: pd.DataFrame) -> float:
     return float(row["nrmse"].iloc[0])
 
 
+def _forward_network(path: str):
+    """The forward network of ``path``, refused when the files hold another network."""
+    from .identification.bpnet import BPNetwork
+    from .identification.features import FORWARD_INPUTS
+
+    return BPNetwork.load(path, inputs=FORWARD_INPUTS)
+
+
+def _inverse_network(path: str):
+    """The inverse network of ``path``, refused when the files hold another network."""
+    from .identification.bpnet import BPNetwork
+    from .identification.inverse import INVERSE_INPUTS
+
+    return BPNetwork.load(path, inputs=INVERSE_INPUTS)
+
+
 def _write_json(obj: dict, path: str | os.PathLike) -> None:
     with atomic_write(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
@@ -141,12 +157,11 @@ def validate_measured(
         f"Testbed: median NRMSE {table['nrmse_testbed'].median():.2%}, worst {table['nrmse_testbed'].max():.2%}."
     )
     if forward_path is not None:
-        from .identification.bpnet import BPNetwork
         from .identification.forward import at_sample_time, model_data
         from .identification.hammerstein import HammersteinModel, load_linear_block
 
         frame = model_data(at_sample_time(data, sample_time_s), 1).frame
-        model = HammersteinModel(BPNetwork.load(forward_path), load_linear_block(linear_path))
+        model = HammersteinModel(_forward_network(forward_path), load_linear_block(linear_path))
         errs = tables.hammerstein_nrmse(model, frame)
         table = table.merge(errs, on="file", how="left", validate="one_to_one")
         notes += (f" Hammerstein model trained on the measured calibration files: free-run median NRMSE "
@@ -294,13 +309,12 @@ def hammerstein_validation(
     csv: str, md: str, predictions_out: str,
 ) -> None:  # fmt: skip
     """Free run of the composed model on the tests at the validation peak speed (Section 2.3, Fig. 7)."""
-    from .identification.bpnet import BPNetwork
     from .identification.forward import model_data
     from .identification.hammerstein import HammersteinModel, load_linear_block, peak_speed_tests, validation_errors
 
     frame = peak_speed_tests(model_data(read_parquet(data_path), cfg["decimate"]).frame,
                              cfg["validation"]["peak_speed_m_s"])  # fmt: skip
-    model = HammersteinModel(BPNetwork.load(forward_path), load_linear_block(linear_path))
+    model = HammersteinModel(_forward_network(forward_path), load_linear_block(linear_path))
     resp = model.simulate(frame)
     errors = validation_errors(frame, resp)
     ref = tables.read_reference_values(reference_path)
@@ -389,7 +403,7 @@ def train_inverse_model(
 ) -> None:  # fmt: skip
     """Train the inverse network on the forward network (Section 3.1) and track a desired force with the two
     in series (Fig. 9); write the model, the current-error and force-tracking tables and the time series."""
-    from .identification.bpnet import BPNetwork, data_fingerprint
+    from .identification.bpnet import data_fingerprint
     from .identification.features import contiguous_split
     from .identification.forward import model_data
     from .identification.inverse import identification_errors, identify_inverse, track_force, tracking_errors
@@ -397,7 +411,7 @@ def train_inverse_model(
     inv_cfg = cfg["inverse"]
     md = model_data(read_parquet(data_path), cfg["decimate"])
     split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"])
-    forward = BPNetwork.load(forward_path)
+    forward = _forward_network(forward_path)
     ident = identify_inverse(forward, split.segments(md, "train"), split.segments(md, "test"), inv_cfg,
                              profile_seed=inv_cfg["profile_seed"])  # fmt: skip
     for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
@@ -468,13 +482,12 @@ def _tracking_setup(forward_path: str, inverse_path: str, linear_path: str, cont
     from .control.rates import model_rate_factor
     from .control.section4 import TrackingSetup
     from .control.triple_step import PlantModel, TripleStepLaw
-    from .identification.bpnet import BPNetwork
     from .identification.hammerstein import load_linear_block
 
     linear = load_linear_block(linear_path)
     law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), control_cfg)
     factor = model_rate_factor(model_sample_time_s, control_cfg["rate_Hz"])
-    return TrackingSetup(BPNetwork.load(forward_path), BPNetwork.load(inverse_path), linear, law, factor, sim_cfg)
+    return TrackingSetup(_forward_network(forward_path), _inverse_network(inverse_path), linear, law, factor, sim_cfg)
 
 
 def section4_simulation(
@@ -591,12 +604,11 @@ def record_simulation(path: str, views: dict, sample_time_s: float, out: str) ->
 
 def _rig_setup(testbed_path, forward_path, inverse_path, linear_path, control_cfg, seat_cfg, sim_cfg,
                model_sample_time_s):  # fmt: skip
-    from .identification.bpnet import BPNetwork
     from .identification.hammerstein import load_linear_block
     from .seat.experiments import RigSetup
 
     return RigSetup.build(
-        _rig.Testbed.load(testbed_path), BPNetwork.load(forward_path), BPNetwork.load(inverse_path),
+        _rig.Testbed.load(testbed_path), _forward_network(forward_path), _inverse_network(inverse_path),
         load_linear_block(linear_path), control_cfg, seat_cfg, sim_cfg, model_sample_time_s,
     )  # fmt: skip
 

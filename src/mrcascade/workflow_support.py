@@ -8,12 +8,17 @@ import os
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from .config import ConfigError
 from .data import DataError, read_measured_file
 
 
-def check_measured_dir(directory: str | os.PathLike, pattern: str) -> list[str]:
+def check_measured_dir(directory: str | os.PathLike, pattern: str, sample_time_s: float | None = None) -> list[str]:
     """Validate every measured file of ``directory`` matching ``pattern``; return their paths.
+
+    With ``sample_time_s`` [s] (``identification.measured.sample_time_s``) each file's sample time
+    must also divide it, as the measured-damper networks keep every n-th sample.
 
     Raises
     ------
@@ -27,7 +32,13 @@ def check_measured_dir(directory: str | os.PathLike, pattern: str) -> list[str]:
     if not files:
         raise DataError(f"{directory}: no files matching '{pattern}' (config key measured.pattern)")
     for f in files:
-        read_measured_file(f)
+        data = read_measured_file(f)
+        if sample_time_s is not None:
+            dt = float(np.median(np.diff(data.frame["time_s"].to_numpy())))
+            n = round(sample_time_s / dt)
+            if n < 1 or abs(n * dt - sample_time_s) > 1e-6 * sample_time_s:
+                raise DataError(f"{f}: column 1 'time [s]' steps by {dt:g} s, which does not divide "
+                                f"identification.measured.sample_time_s = {sample_time_s:g} s")  # fmt: skip
     return [str(f) for f in files]
 
 

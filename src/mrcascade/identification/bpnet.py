@@ -353,15 +353,23 @@ class BPNetwork:
         return path
 
     @classmethod
-    def load(cls, path: str | os.PathLike) -> BPNetwork:
+    def load(cls, path: str | os.PathLike, inputs: Sequence[str] | None = None) -> BPNetwork:
         """Read a network written by :meth:`save`.
+
+        Parameters
+        ----------
+        path : path-like
+            The ``.npz`` weights; the sidecar is the ``.json`` beside it.
+        inputs : sequence of str, optional
+            The input names the caller needs (e.g. ``FORWARD_INPUTS``): a consistent pair of files
+            of another network is refused.
 
         Raises
         ------
         ValueError
             If the sidecar is unreadable, the weights' SHA-256 differs from the
-            sidecar's, or an array's shape or a scaler bound disagrees with the
-            sidecar; the message names the offending file.
+            sidecar's, an array's shape or a scaler bound disagrees with the
+            sidecar, or the inputs are not ``inputs``; the message names the offending file.
         """
         path = Path(path)
         side = path.with_suffix(".json")
@@ -410,6 +418,9 @@ class BPNetwork:
         ):  # fmt: skip
             if not np.array_equal(arrays[key], getattr(scaler, bound)):
                 raise ValueError(f"{side}: scaler bound {key} differs from the one in {path.name}")
+        if inputs is not None and names != tuple(inputs):
+            raise ValueError(f"{side}: a network of the inputs {list(names)}, expected {list(inputs)} "
+                             f"(another network's files?)")  # fmt: skip
         return cls(
             W1=arrays["W1"], b1=arrays["b1"], w2=arrays["w2"], b2=float(arrays["b2"]),
             input_scaler=in_scaler, output_scaler=out_scaler, input_names=names, output_name=output_name,
