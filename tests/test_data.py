@@ -164,3 +164,16 @@ def test_a_failed_write_leaves_the_previous_file_and_no_temporary(tmp_path):
     with atomic_write(target) as tmp:
         tmp.write_text("new\n")
     assert target.read_text() == "new\n"
+
+
+def test_a_write_removes_temporaries_left_by_a_killed_writer(tmp_path):
+    target = tmp_path / "table.csv"
+    stale = [tmp_path / ".table.csv.tmp-99999", tmp_path / ".table.csv.k3j2.tmp"]
+    other = tmp_path / ".other.csv.tmp-99999"
+    for p in [*stale, other]:
+        p.write_text("half a table")
+    with atomic_write(target) as tmp:
+        tmp.write_text("a,b\n1,2\n")
+    assert target.read_text() == "a,b\n1,2\n"
+    assert not any(p.exists() for p in stale)
+    assert other.exists()  # another output's temporary is not this writer's business

@@ -13,6 +13,7 @@ as whitespace-separated text files, four columns, no header (``read_measured_fil
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 import re
 from collections.abc import Iterator
@@ -138,10 +139,22 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def remove_stale_temporaries(path: str | os.PathLike) -> None:
+    """Remove temporary siblings of ``path`` left by an earlier writer that was killed before it could
+    clean up (``.NAME.tmp-PID`` of :func:`atomic_path`, ``.NAME.*.tmp`` of the recordings); the workflow
+    runs one writer per output, so any such file is stale."""
+    path = Path(path)
+    name = glob.escape(path.name)
+    for pattern in (f".{name}.tmp-*", f".{name}.*.tmp"):
+        for stale in path.parent.glob(pattern):
+            stale.unlink(missing_ok=True)
+
+
 def atomic_path(path: str | os.PathLike) -> Path:
-    """A temporary sibling of ``path`` to write to before ``os.replace``."""
+    """A temporary sibling of ``path`` to write to before ``os.replace`` (stale ones are removed first)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
     return path.with_name(f".{path.name}.tmp-{os.getpid()}")
 
 

@@ -34,6 +34,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
+from .data import remove_stale_temporaries
+
 __all__ = ["TIMELINE", "read_recording", "write_recording"]
 
 TIMELINE = "time"
@@ -133,6 +135,7 @@ def write_recording(
     blueprint = _build_blueprint(series, channels, views)
 
     path.parent.mkdir(parents=True, exist_ok=True)
+    remove_stale_temporaries(path)
     fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     tmp_path = Path(tmp_name)
