@@ -10,10 +10,12 @@
 #                       recordings
 #   identification.smk  Hammerstein model: forward and inverse networks, linear
 #                       block, validation (Figs. 5-7, 9), the measured damper
-#   simulation.smk      triple-step cascaded controller, Section 4 (so far: the
-#                       law's poles and the effect of the control rate)
-#   experiments.smk     seat-suspension experiments, Section 5
-#   report.smk          replication report
+#   simulation.smk      triple-step cascaded controller: its poles, the control
+#                       rate, the Section 4 simulations (Table 2, Figs. 11-12)
+#   experiments.smk     seat-suspension experiments, Section 5 (Tables 3-6,
+#                       Figs. 14-17)
+#   report.smk          the paper's numbers and claims against ours, the
+#                       one-page summary results/REPLICATION.md
 
 from snakemake.utils import min_version
 
@@ -31,6 +33,7 @@ include: "workflow/rules/data.smk"
 include: "workflow/rules/identification.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/experiments.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:

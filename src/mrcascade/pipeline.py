@@ -725,3 +725,21 @@ def paper_comparison(reference_path: str, map_path: str, table_paths: list[str],
         f"ours <= paper f where the paper states an upper bound (the bands are data: "
         f"resources/paper_comparison.csv). {n_in} of {len(table)} within their band.",
     )  # fmt: skip
+
+
+def claims(spec_path: str, table_paths: list[str], seat_path: str, csv: str, md: str) -> None:
+    """Every qualitative claim of the paper with our verdict (``resources/claims.csv`` says how to check it)."""
+    from . import claims as claims_mod
+
+    dirs = {str(Path(p).parent) for p in [*table_paths, seat_path]}
+    if len(dirs) != 1:
+        raise ValueError(f"the claims' tables must share one folder, got {sorted(dirs)}")
+    spec = claims_mod.read_claims_spec(spec_path)
+    table = claims_mod.evaluate_claims(spec, dirs.pop(), seat_claims=pd.read_csv(seat_path))
+    counts = table["verdict"].value_counts()
+    log.info("claims: %s", ", ".join(f"{int(counts.get(v, 0))} {v}" for v in claims_mod.VERDICTS))
+    tables.write_table(
+        table, csv, md, "The paper's qualitative claims, checked on our results",
+        "verdict: holds, does not hold, or not testable here (evidence says why). The checks are data: "
+        f"{spec_path}; the Section 5 claims come from {seat_path}.",
+    )  # fmt: skip

@@ -4,13 +4,17 @@
 import csv
 from pathlib import Path
 
+from mrcascade.claims import read_claims_spec, referenced_tables
 from mrcascade.config import validate_config
 from mrcascade.workflow_support import check_measured_dir, stop_on_input_error
 
 with stop_on_input_error():
     validate_config(config, Path(workflow.current_basedir).parent / "schemas" / "config.schema.yaml")
-    CALIBRATION_FILES = check_measured_dir(config["measured"]["calibration_dir"], config["measured"]["pattern"])
-    VALIDATION_FILES = check_measured_dir(config["measured"]["validation_dir"], config["measured"]["pattern"])
+    _MEASURED_DT = config["identification"]["measured"]["sample_time_s"]
+    CALIBRATION_FILES = check_measured_dir(config["measured"]["calibration_dir"], config["measured"]["pattern"],
+                                           _MEASURED_DT)
+    VALIDATION_FILES = check_measured_dir(config["measured"]["validation_dir"], config["measured"]["pattern"],
+                                          _MEASURED_DT)
 
 CONDITIONS = config["protocol"]["conditions"]
 DATASETS = CONDITIONS + ["heating"]
@@ -72,10 +76,20 @@ def all_targets():
         *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
         "results/recordings/seat_experiments.rrd",
         "results/tables/paper_comparison.csv",
+        "results/tables/claims.csv",
+        "results/REPLICATION.md",
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
     ]
+
+
+# Every figure the DAG draws (PNG; each also has a PDF where the paper has the figure).
+FIGURES = [
+    *(f"paper_figs/fig{k:02d}.png" for k in (2, 5, 6, 7, 9, 11, 12, 14, 15, 16, 17)),
+    *(f"results/figures/{name}.png" for name in ("calibration_fit", "hidden_layer_study", "five_frequency",
+                                                "temperature_sweep")),
+]  # fmt: skip
 
 
 def subset(mapping, *keys):
@@ -101,6 +115,7 @@ FIVE_FREQUENCY_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "rec
 RECORDING_SAMPLE_TIME_S = config["simulation"]["record_every"] / config["control"]["rate_Hz"]
 with open("resources/paper_comparison.csv", newline="") as _f:
     COMPARED_TABLES = sorted({f"results/tables/{row['table']}" for row in csv.DictReader(_f)})
+CLAIM_TABLES = [f"results/tables/{name}" for name in referenced_tables(read_claims_spec("resources/claims.csv"))]
 SEAT_SETTINGS = subset(config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road")))
 SEAT_SWEEP_SETTINGS = subset(
     config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads",

@@ -199,25 +199,3 @@ rule record_seat:
         runtime=5,
     script:
         "../scripts/record_simulation.py"
-
-
-rule paper_comparison:
-    input:
-        reference="resources/reference_values.csv",
-        map="resources/paper_comparison.csv",
-        tables=COMPARED_TABLES,
-    output:
-        table=report(
-            "results/tables/paper_comparison.csv", caption="../report/paper_comparison.rst", category="Report"
-        ),
-        table_md="results/tables/paper_comparison.md",
-    log:
-        "logs/tables/paper_comparison.log",
-    conda:
-        "../../envs/environment.yaml"
-    threads: 1
-    resources:
-        mem_mb=1000,
-        runtime=5,
-    script:
-        "../scripts/paper_comparison.py"
