@@ -47,16 +47,21 @@ def rule_stages() -> dict[str, str]:
 
 
 def job_times(workdir: Path) -> list[tuple[str, float, float]]:
-    """(rule, start, end) of every job of the last run in ``workdir`` [s since the epoch]."""
-    jobs = set()
+    """(rule, start, end) of every job of the last run in ``workdir`` [s since the epoch].
+
+    Snakemake keeps one metadata record per output file; the outputs of one job share the rule and
+    the start time, and the job ends when its last output is recorded.
+    """
+    ends: dict[tuple[str, float], float] = {}
     for f in (workdir / ".snakemake" / "metadata").iterdir():
         try:
             meta = json.loads(f.read_text())
         except (OSError, ValueError):
             continue
         if meta.get("starttime") and meta.get("endtime"):
-            jobs.add((meta["rule"], float(meta["starttime"]), float(meta["endtime"])))
-    return sorted(jobs, key=lambda j: j[1])
+            key = (meta["rule"], float(meta["starttime"]))
+            ends[key] = max(ends.get(key, 0.0), float(meta["endtime"]))
+    return sorted(((rule, start, end) for (rule, start), end in ends.items()), key=lambda j: j[1])
 
 
 def run(workdir: Path, configfile: str | None, cores: int) -> float:

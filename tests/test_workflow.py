@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -32,7 +35,7 @@ TEST_CONFIG = ROOT / ".test" / "config.yaml"
 
 def make_workdir(path: Path) -> Path:
     path.mkdir(parents=True, exist_ok=True)
-    for name in ("config", "resources", "matplotlibrc"):
+    for name in ("config", "resources", "matplotlibrc", "ERRATA.md"):
         (path / name).symlink_to(ROOT / name)
     return path
 
@@ -42,6 +45,16 @@ def snakemake(workdir: Path, *args: str, check: bool = True) -> subprocess.Compl
            "--cores", "2", "--configfile", str(TEST_CONFIG), *args]  # fmt: skip
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
+        raise AssertionError(f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
+    return proc
+
+
+def snakemake_default(workdir: Path, *args: str, timeout: float) -> subprocess.CompletedProcess:
+    """Snakemake on the default configuration (no test override), as ``workflow/run.py replicate`` runs it."""
+    cmd = [str(SNAKEMAKE), "--snakefile", str(ROOT / "Snakefile"), "--directory", str(workdir),
+           "--profile", str(ROOT / "profiles" / "default"), *args]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    if proc.returncode != 0:
         raise AssertionError(f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}")
     return proc
 
@@ -140,6 +153,9 @@ EXPECTED = [
     "results/recordings/seat_experiments.rrd",
     "results/tables/paper_comparison.csv",
     "results/tables/paper_comparison.md",
+    "results/tables/claims.csv",
+    "results/tables/claims.md",
+    "results/REPLICATION.md",
 ]
 
 
@@ -209,6 +225,48 @@ def test_simulation_recordings_hold_the_simulated_series(run, default_config):
         verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(run / rec)],
                                 capture_output=True, text=True)  # fmt: skip
         assert verify.returncode == 0, verify.stderr
+
+
+RECORDINGS = [  # recording, the results file it is made from, the config key of its views
+    ("room", "results/data/room.parquet", "views"),
+    ("hot", "results/data/hot.parquet", "views"),
+    ("heating", "results/data/heating.parquet", "views"),
+    *((f"identification_{name}", f"results/identification/{name}_predictions.parquet", "identification_views")
+      for name in ("forward", "ablation", "hammerstein", "inverse")),
+    ("simulation_section4", "results/simulation/section4.parquet", "simulation_views"),
+    ("simulation_five_frequency", "results/simulation/five_frequency.parquet", "simulation_views"),
+    ("seat_experiments", "results/experiments/seat.parquet", "seat_views"),
+]  # fmt: skip
+
+
+@pytest.mark.parametrize(("name", "source", "views_key"), RECORDINGS, ids=[r[0] for r in RECORDINGS])
+def test_every_recording_verifies_and_holds_its_results_file(run, default_config, name, source, views_key):
+    """Every series of the recording equals its column of the results file (every n-th sample where the
+    recording is thinned), every run is recorded with every channel its views name, and ``rerun rrd
+    verify`` accepts the file."""
+    import rerun as rr
+
+    rec = run / f"results/recordings/{name}.rrd"
+    verify = subprocess.run([str(Path(sys.executable).parent / "rerun"), "rrd", "verify", str(rec)],
+                            capture_output=True, text=True)  # fmt: skip
+    assert verify.returncode == 0, verify.stderr
+    frame = pd.read_parquet(run / source)
+    series = read_recording(rec)
+    viewed = {c for cols in default_config["recordings"][views_key].values() for c in cols} & set(frame.columns)
+    assert viewed
+    checked = 0
+    for test_id, rows in frame.groupby("test_id", sort=False):
+        entity = f"/{rr.escape_entity_path_part(str(test_id))}"
+        channels = {key.rsplit("/", 1)[1]: tv for key, tv in series.items() if key.rsplit("/", 1)[0] == entity}
+        assert viewed <= set(channels), f"{name}: {test_id} lacks {sorted(viewed - set(channels))}"
+        for channel, (t, v) in channels.items():
+            step = round(len(rows) / len(t))
+            col = rows[channel].to_numpy(dtype=float)[::step]
+            np.testing.assert_allclose(t, rows["time_s"].to_numpy()[::step], atol=1e-9)
+            np.testing.assert_array_equal(v, col, err_msg=f"{name}: {test_id}/{channel}")
+            checked += 1
+    assert len({k.rsplit("/", 1)[0] for k in series}) == frame["test_id"].nunique()
+    assert checked >= frame["test_id"].nunique()
 
 
 def test_tables_have_the_promised_columns(run):
@@ -312,9 +370,14 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
 }  # fmt: skip
+REPORT_RULES = {"paper_comparison", "claims", "replication_summary"}
 SEAT_RULES = {
     "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
-    "record_seat", "paper_comparison",
+    "record_seat", *REPORT_RULES,
+}  # fmt: skip
+FIGURE_RULES = {
+    "fig02", "calibration_fit_figure", "fig05", "fig06", "fig07", "fig09", "fig_hidden_layer", "fig11", "fig12",
+    "fig_five_frequency", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
 }  # fmt: skip
 
 
@@ -364,7 +427,7 @@ SEAT_RULES = {
         ),
         (
             "simulation:\n  motion:\n    peak_speed_m_s: 0.3\n",
-            SIMULATION_RULES | {"paper_comparison"},
+            SIMULATION_RULES | REPORT_RULES,
             {"section4_simulation", "five_frequency_study"},
         ),
         (
@@ -396,3 +459,83 @@ def test_a_changed_setting_reruns_only_what_it_touches(run, tmp_path, override, 
     proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(path), "-n", "--quiet", "rules")
     jobs = {m[1] for m in re.finditer(r"^(\w+)\s+\d+$", proc.stdout, re.MULTILINE)} - {"total", "all"}
     assert required <= jobs <= allowed, proc.stdout
+
+
+def test_a_changed_plotting_style_redraws_only_the_figures(run):
+    """Every figure rule reads matplotlibrc; a new style reruns the figures, nothing else (not even the
+    summary page, which links the figures without reading them)."""
+    style = run / "matplotlibrc"
+    style.unlink()
+    try:
+        style.write_text((ROOT / "matplotlibrc").read_text() + "font.size: 11\n")
+        proc = snakemake(run, "-n", "--quiet", "rules")
+    finally:
+        style.unlink()
+        style.symlink_to(ROOT / "matplotlibrc")
+    jobs = {m[1] for m in re.finditer(r"^(\w+)\s+\d+$", proc.stdout, re.MULTILINE)} - {"total", "all"}
+    assert jobs == FIGURE_RULES, proc.stdout
+
+
+def _without_wall_times(node):
+    if isinstance(node, dict):
+        return {k: _without_wall_times(v) for k, v in node.items() if k != "wall_time_s"}
+    if isinstance(node, list):
+        return [_without_wall_times(v) for v in node]
+    return node
+
+
+def test_a_run_killed_during_training_reruns_to_the_clean_result(run, tmp_path):
+    """Kill the whole run (SIGKILL: no cleanup) while the forward network trains; every output that
+    exists then is complete (equal to the clean run's); the rerun, as a user would type it after a crash
+    (``--unlock``, then the run; the profile reruns incomplete jobs), completes and equals the clean run."""
+    work = make_workdir(tmp_path / "killed")
+    cmd = [str(SNAKEMAKE), "--snakefile", str(ROOT / "Snakefile"), "--directory", str(work),
+           "--profile", str(ROOT / "profiles" / "default"), "--configfile", str(TEST_CONFIG)]  # fmt: skip
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    training_log = work / "logs/identification/train_forward_model.log"
+    deadline = time.monotonic() + 300
+    while not (training_log.exists() and "python" in training_log.read_text()) and proc.poll() is None:
+        assert time.monotonic() < deadline, "the forward training did not start"
+        time.sleep(0.2)
+    time.sleep(1.0)
+    assert proc.poll() is None, "the run ended before it could be killed"
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert not (work / "results/models/forward.npz").exists(), "killed during training: no network yet"
+    deterministic = [p for p in (work / "results").rglob("*") if p.suffix in (".csv", ".json", ".npz")]
+    assert deterministic, "nothing was written before the kill"
+    for p in deterministic:
+        assert p.read_bytes() == (run / p.relative_to(work)).read_bytes(), f"{p.name} is truncated or differs"
+
+    subprocess.run([*cmd, "--unlock"], check=True, capture_output=True, timeout=120)
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    for table in sorted((run / "results/tables").glob("*.csv")):
+        assert (work / "results/tables" / table.name).read_bytes() == table.read_bytes(), table.name
+    for model in sorted((run / "results/models").glob("*")):
+        again = work / "results/models" / model.name
+        if model.suffix == ".json":  # the sidecars also record how long the training took
+            assert _without_wall_times(json.loads(again.read_text())) == _without_wall_times(
+                json.loads(model.read_text())), model.name  # fmt: skip
+        else:
+            assert again.read_bytes() == model.read_bytes(), model.name
+    leftovers = [p.name for p in (work / "results").rglob("*") if ".tmp-" in p.name]
+    assert not leftovers, f"temporary files left in results/: {leftovers}"
+
+
+def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_whole_ledger(run):
+    page = (run / "results/REPLICATION.md").read_text()
+    comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
+    claims = pd.read_csv(run / "results/tables/claims.csv")
+    within = int(comparison["within_tolerance"].sum())
+    assert f"{within} of {int(comparison['ours'].notna().sum())} numbers the paper reports" in page
+    assert f"Of the paper's {len(claims)} qualitative claims: {int((claims['verdict'] == 'holds').sum())} holds" in page
+    for quantity in comparison["quantity"]:
+        assert quantity in page
+    for claim in claims["claim"]:
+        assert claim.replace("|", "\\|") in page
+    for entry in re.findall(r"^### (E\d+)\.", (ROOT / "ERRATA.md").read_text(), flags=re.M):
+        assert f"#### {entry}." in page, entry
+    links = re.findall(r"^- \[\w+\]\(([^)]+)\)$", page, flags=re.M)
+    assert len(links) == 15
+    assert all((run / "results" / link).resolve().is_file() for link in links)

@@ -162,6 +162,7 @@ rule testbed_characteristics:
 rule fig02:
     input:
         "results/data/room.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig02.pdf",
         png=report("paper_figs/fig02.png", caption="../report/fig02.rst", category="Figures"),
@@ -184,6 +185,7 @@ rule calibration_fit_figure:
     input:
         fit="results/testbed/calibration_fit.parquet",
         table="results/tables/testbed_calibration.csv",
+        style="matplotlibrc",
     output:
         png=report("results/figures/calibration_fit.png", caption="../report/calibration_fit.rst", category="Testbed"),
         pdf="results/figures/calibration_fit.pdf",

@@ -76,6 +76,7 @@ rule seat_temperature_sweep:
 rule fig14:
     input:
         "results/experiments/seat.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig14.pdf",
         png=report("paper_figs/fig14.png", caption="../report/fig14.rst", category="Figures"),
@@ -98,6 +99,7 @@ rule fig14:
 rule fig15:
     input:
         "results/experiments/seat.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig15.pdf",
         png=report("paper_figs/fig15.png", caption="../report/fig15.rst", category="Figures"),
@@ -120,6 +122,7 @@ rule fig15:
 rule fig16:
     input:
         "results/experiments/seat.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig16.pdf",
         png=report("paper_figs/fig16.png", caption="../report/fig16.rst", category="Figures"),
@@ -142,6 +145,7 @@ rule fig16:
 rule fig17:
     input:
         "results/experiments/seat.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig17.pdf",
         png=report("paper_figs/fig17.png", caption="../report/fig17.rst", category="Figures"),
@@ -164,6 +168,7 @@ rule fig17:
 rule fig_temperature_sweep:
     input:
         "results/tables/temperature_sweep.csv",
+        style="matplotlibrc",
     output:
         pdf="results/figures/temperature_sweep.pdf",
         png=report(

@@ -12,7 +12,10 @@ rule train_forward_model:
             "results/tables/forward_model.csv", caption="../report/forward_model.rst", category="Identification"
         ),
         errors_md="results/tables/forward_model.md",
-        by_test="results/tables/forward_model_by_test.csv",
+        by_test=report(
+            "results/tables/forward_model_by_test.csv", caption="../report/forward_model_by_test.rst",
+            category="Identification",
+        ),
         predictions="results/identification/forward_predictions.parquet",
         ablation=report(
             "results/tables/forward_ablation.csv", caption="../report/forward_ablation.rst", category="Identification"
@@ -37,6 +40,7 @@ rule train_forward_model:
 rule fig05:
     input:
         "results/identification/forward_predictions.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig05.pdf",
         png=report("paper_figs/fig05.png", caption="../report/fig05.rst", category="Figures"),
@@ -102,6 +106,7 @@ rule hidden_layer_study:
 rule fig_hidden_layer:
     input:
         "results/tables/hidden_layer_study.csv",
+        style="matplotlibrc",
     output:
         pdf="results/figures/hidden_layer_study.pdf",
         png=report(
@@ -123,6 +128,7 @@ rule fig06:
     input:
         ablation="results/identification/ablation_predictions.parquet",
         forward="results/identification/forward_predictions.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig06.pdf",
         png=report("paper_figs/fig06.png", caption="../report/fig06.rst", category="Figures"),
@@ -150,7 +156,10 @@ rule identify_linear_block:
         model="results/models/linear_block.json",
         csv=report("results/tables/linear_block.csv", caption="../report/linear_block.rst", category="Identification"),
         md="results/tables/linear_block.md",
-        orders_csv="results/tables/linear_block_orders.csv",
+        orders_csv=report(
+            "results/tables/linear_block_orders.csv", caption="../report/linear_block_orders.rst",
+            category="Identification",
+        ),
         orders_md="results/tables/linear_block_orders.md",
     log:
         "logs/identification/identify_linear_block.log",
@@ -198,6 +207,7 @@ rule hammerstein_validation:
 rule fig07:
     input:
         "results/identification/hammerstein_predictions.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig07.pdf",
         png=report("paper_figs/fig07.png", caption="../report/fig07.rst", category="Figures"),
@@ -292,6 +302,7 @@ rule train_inverse_model:
 rule fig09:
     input:
         "results/identification/inverse_predictions.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig09.pdf",
         png=report("paper_figs/fig09.png", caption="../report/fig09.rst", category="Figures"),

@@ -95,6 +95,7 @@ rule five_frequency_study:
 rule fig11:
     input:
         "results/simulation/section4.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig11.pdf",
         png=report("paper_figs/fig11.png", caption="../report/fig11.rst", category="Figures"),
@@ -116,6 +117,7 @@ rule fig11:
 rule fig12:
     input:
         "results/simulation/section4.parquet",
+        style="matplotlibrc",
     output:
         pdf="paper_figs/fig12.pdf",
         png=report("paper_figs/fig12.png", caption="../report/fig12.rst", category="Figures"),
@@ -137,6 +139,7 @@ rule fig12:
 rule fig_five_frequency:
     input:
         "results/tables/five_frequency.csv",
+        style="matplotlibrc",
     output:
         pdf="results/figures/five_frequency.pdf",
         png=report("results/figures/five_frequency.png", caption="../report/fig_five_frequency.rst", category="Figures"),
