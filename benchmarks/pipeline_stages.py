@@ -49,19 +49,21 @@ def rule_stages() -> dict[str, str]:
 def job_times(workdir: Path) -> list[tuple[str, float, float]]:
     """(rule, start, end) of every job of the last run in ``workdir`` [s since the epoch].
 
-    Snakemake keeps one metadata record per output file; the outputs of one job share the rule and
-    the start time, and the job ends when its last output is recorded.
+    Snakemake keeps one metadata record per output file; the outputs of one job share its
+    ``job_hash``; the job started with its first output record and ended with its last.
     """
-    ends: dict[tuple[str, float], float] = {}
+    jobs: dict[tuple[str, int], list[float]] = {}
     for f in (workdir / ".snakemake" / "metadata").iterdir():
         try:
             meta = json.loads(f.read_text())
         except (OSError, ValueError):
             continue
         if meta.get("starttime") and meta.get("endtime"):
-            key = (meta["rule"], float(meta["starttime"]))
-            ends[key] = max(ends.get(key, 0.0), float(meta["endtime"]))
-    return sorted(((rule, start, end) for (rule, start), end in ends.items()), key=lambda j: j[1])
+            key = (meta["rule"], meta.get("job_hash", f.name))
+            start, end = float(meta["starttime"]), float(meta["endtime"])
+            old = jobs.get(key, [start, end])
+            jobs[key] = [min(old[0], start), max(old[1], end)]
+    return sorted(((rule, se[0], se[1]) for (rule, _), se in jobs.items()), key=lambda j: j[1])
 
 
 def run(workdir: Path, configfile: str | None, cores: int) -> float:
