@@ -539,3 +539,18 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     links = re.findall(r"^- \[\w+\]\(([^)]+)\)$", page, flags=re.M)
     assert len(links) == 15
     assert all((run / "results" / link).resolve().is_file() for link in links)
+
+
+def test_the_report_holds_every_table_and_figure_with_a_caption(run, tmp_path):
+    report = tmp_path / "report.html"
+    snakemake(run, "--report", str(report))
+    html = report.read_text(errors="replace")
+    rules = "".join(p.read_text() for p in sorted((ROOT / "workflow/rules").glob("*.smk")))
+    items = re.findall(r'report\(\s*"([^"]+)",\s*caption="\.\./report/(\w+)\.rst"', rules)
+    assert len(items) >= 40
+    tables = {Path(p).name for p in (run / "results/tables").glob("*.csv")}
+    assert tables <= {Path(p).name for p, _ in items}, "a table without a report entry"
+    for path, caption in items:
+        assert Path(path).name in html, path
+        first_words = " ".join((ROOT / "workflow/report" / f"{caption}.rst").read_text().split()[:4])
+        assert first_words in html, caption
