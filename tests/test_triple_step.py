@@ -378,3 +378,12 @@ def test_feedback_coefficients_are_a_response_object():
     with pytest.raises(AttributeError):
         k.kp = 0.0  # frozen
     np.testing.assert_allclose(k.characteristic_polynomial(), [1.0, 4496.0, 4995995.0, 7988000.0])
+
+
+def test_the_ablation_without_error_feedback_keeps_only_the_model_based_parts():
+    """error_feedback=False zeroes kp, ki, kd and nothing else: the sampled law then returns u0 + u1."""
+    law = TripleStepLaw(plant=PLANT, gains=GAINS, dt=1e-4)
+    ablated = TripleStepLaw(plant=PLANT, gains=GAINS, dt=1e-4, error_feedback=False)
+    full, cut = law.coefficients(), ablated.coefficients()
+    assert np.array_equal(cut[[0, 1, 2, 3, 7, 8]], full[[0, 1, 2, 3, 7, 8]])
+    assert np.array_equal(cut[4:7], np.zeros(3)) and np.all(full[4:7] > 0)

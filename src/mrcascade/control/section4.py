@@ -16,6 +16,7 @@ whose band contains the reference most often (ERRATA.md, E23).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -257,6 +258,7 @@ _VARIANTS: dict[str, dict] = {
     "sensor noise": {},  # noise_N from the settings
     "no band limit": {"band_limit": False},
     "networks held at the model rate": {"network_update": "hold"},
+    "no error feedback (u2 = 0)": {"law": {"error_feedback": False}},  # u0 + u1 only (Section 3.2)
 }
 
 
@@ -375,10 +377,12 @@ def variant_rows(setup: TrackingSetup, case: TrackingCase, spec: Mapping, noise_
             resp = case.response
         else:
             extra = dict(opts)
+            law = extra.pop("law", None)
+            run_setup = setup if law is None else dataclasses.replace(setup, law=dataclasses.replace(setup.law, **law))
             if name == "sensor noise":
                 rng = np.random.default_rng([seed, 4, k])
                 extra["noise_N"] = noise_N * rng.standard_normal(case.time_s.size)
-            resp = setup.run(spec, case.time_s, case.motion, "cascade", **extra)
+            resp = run_setup.run(spec, case.time_s, case.motion, "cascade", **extra)
         variant = TrackingCase(case.signal, "cascade", case.time_s, case.motion, case.band_low_N, case.band_high_N,
                                resp, case.window)  # fmt: skip
         label = f"sensor noise {noise_N:g} N" if name == "sensor noise" else name

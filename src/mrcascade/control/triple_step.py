@@ -428,6 +428,9 @@ class TripleStepLaw:
         Whether ``c`` is divided out of the feedforward and the feedback (:meth:`PlantModel.input_scale`).
     derivative : {"model", "difference"}
         How ``e1'`` is obtained (see above).
+    error_feedback : bool
+        False drops the error feedback ``u2`` (``kp = ki = kd = 0``), leaving the model-based parts
+        ``u0 + u1``: the ablation that shows what the feedback adds.
     """
 
     plant: PlantModel
@@ -436,6 +439,7 @@ class TripleStepLaw:
     form: Form = "corrected"
     output_gain: OutputGain = "corrected"
     derivative: Derivative = "model"
+    error_feedback: bool = True
 
     def __post_init__(self):
         _check_choice("form", self.form, FORMS)
@@ -465,7 +469,9 @@ class TripleStepLaw:
         ``kd`` [1/s], ``dt`` [s], derivative flag (0 model, 1 difference) [-]."""
         k, p = self.feedback, self.plant
         flag = 0.0 if self.derivative == "model" else 1.0
-        return np.array([p.a, p.b, p.c, p.input_scale(self.output_gain), k.kp, k.ki, k.kd, self.dt, flag])
+        on = 1.0 if self.error_feedback else 0.0
+        return np.array([p.a, p.b, p.c, p.input_scale(self.output_gain), on * k.kp, on * k.ki, on * k.kd, self.dt,
+                         flag])  # fmt: skip
 
     def initial_state(self, y_ref: float = 0.0, y: float = 0.0) -> TripleStepState:
         """State at the first sample: integral reset, previous error set to the first error
