@@ -122,7 +122,7 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
         f_band = min(max(so.force, min(lo_run, hi_run)), max(lo_run, hi_run))
         gain = 1 - math.exp(-DT / lag_s) if lag_s else 1.0
         f_lag = f_band if law_state is None else f_lag + gain * (f_band - f_lag)
-        f_des = f_lag
+        f_des = min(max(f_lag, min(lo_run, hi_run)), max(lo_run, hi_run))
         if law_state is None:
             rf, law_state = f_des, law.initial_state(f_des, ym)
         ddrf = wf * wf * (f_des - rf) - 2 * wf * drf

@@ -22,8 +22,9 @@ needs ``y*'`` and ``y*''``: ``F*`` is not differentiable (the SMC switches), so 
 critically damped second-order state-variable filter on ``F*`` (bandwidth ``reference_filter_Hz``);
 the law tracks ``F*`` itself (ERRATA.md, E27).  ``F*`` is first limited to the band the forward network
 predicts along the motion under a constant lowest and highest current (E28), then passed through a
-first-order lag of ``desired_lag_s`` (the current driver's time constant by default, E30): the desired
-damping force of the tables is that shaped force.  The observer (two states of the identified linear
+first-order lag of ``desired_lag_s`` (the current driver's time constant by default, E30) and limited
+to the band again, so that the lag cannot carry it outside: the desired damping force of the tables is
+that shaped force.  The observer (two states of the identified linear
 block) is driven by the forward network's force for the applied current, as in the engine.
 
 The seat, base and piston states are known exactly to the controllers (an ideal rig sensor set); only
@@ -176,7 +177,8 @@ def _rig_kernel(
             if not started:
                 f_lag = f_band
             f_lag += lag_gain * (f_band - f_lag)  # first-order shaping of the demand (lag_gain = 1: none)
-            f_des = f_lag
+            # the shaped demand is limited to the band again: the lag must not carry it outside (E28, E30)
+            f_des = min(max(f_lag, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_lag
             _forward_pre(Wf1, bf1, x, v, f_mem[slot], pre)
             fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
             fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
@@ -279,7 +281,8 @@ def simulate_rig(
         Limit the SMC's force to the band the forward network predicts along the motion under a
         constant lowest and highest current (ERRATA.md, E28).
     desired_lag_s : float
-        Time constant of a first-order lag shaping the (limited) desired force [s]; 0: none (E30).
+        Time constant of a first-order lag shaping the (limited) desired force [s], whose output is
+        limited to the band again when ``project_desired``; 0: none (E30).
     """
     if lower not in LOWER_LEVELS:
         raise ValueError(f"lower must be one of {LOWER_LEVELS}, got {lower!r}")
