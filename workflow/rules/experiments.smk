@@ -35,7 +35,7 @@ rule seat_experiments:
     conda:
         "../../envs/environment.yaml"
     priority: 10  # on the critical path: the studies and figures fill the other core
-    threads: 2
+    threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
     resources:
         mem_mb=4000,
         runtime=10,
@@ -65,7 +65,7 @@ rule seat_temperature_sweep:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
-    threads: 2
+    threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
     resources:
         mem_mb=3000,
         runtime=10,
