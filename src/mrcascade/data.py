@@ -139,6 +139,13 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(out)
 
 
+def decimation_factor(dt_s: float, sample_time_s: float) -> int | None:
+    """The n for which keeping every n-th sample of a series sampled every ``dt_s`` [s] gives
+    ``sample_time_s`` [s]; None when ``dt_s`` does not divide it (relative tolerance 1e-6)."""
+    n = round(sample_time_s / dt_s)
+    return n if n >= 1 and abs(n * dt_s - sample_time_s) <= 1e-6 * sample_time_s else None
+
+
 def remove_stale_temporaries(path: str | os.PathLike) -> None:
     """Remove temporary siblings of ``path`` left by an earlier writer that was killed before it could
     clean up (``.NAME.tmp-PID`` of :func:`atomic_path`, ``.NAME.*.tmp`` of the recordings); the workflow

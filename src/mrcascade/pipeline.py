@@ -64,6 +64,14 @@ def _inverse_network(path: str):
     return BPNetwork.load(path, inputs=INVERSE_INPUTS)
 
 
+def _one_folder(paths: list[str], what: str) -> str:
+    """The folder all ``paths`` are in (the tables a summary reads are found there by name)."""
+    dirs = {str(Path(p).parent) for p in paths}
+    if len(dirs) != 1:
+        raise ValueError(f"{what} must share one folder, got {sorted(dirs)}")
+    return dirs.pop()
+
+
 def _write_json(obj: dict, path: str | os.PathLike) -> None:
     with atomic_write(path) as tmp:
         tmp.write_text(json.dumps(obj, indent=2, sort_keys=True) + "\n")
@@ -712,11 +720,9 @@ def fig_temperature_sweep(table_path: str, paths: list[str]) -> None:
 
 def paper_comparison(reference_path: str, map_path: str, table_paths: list[str], csv: str, md: str) -> None:
     """Every paper number beside ours (``resources/paper_comparison.csv`` says where ours is)."""
-    dirs = {str(Path(p).parent) for p in table_paths}
-    if len(dirs) != 1:
-        raise ValueError(f"the compared tables must share one folder, got {sorted(dirs)}")
+    folder = _one_folder(table_paths, "the compared tables")
     table = tables.paper_comparison(tables.read_reference_values(reference_path),
-                                    tables.read_comparison_map(map_path), dirs.pop())  # fmt: skip
+                                    tables.read_comparison_map(map_path), folder)  # fmt: skip
     n_in = int(table["within_tolerance"].sum())
     log.info("%d of %d paper numbers within their tolerance band", n_in, len(table))
     tables.write_table(
@@ -731,11 +737,9 @@ def claims(spec_path: str, table_paths: list[str], seat_path: str, csv: str, md:
     """Every qualitative claim of the paper with our verdict (``resources/claims.csv`` says how to check it)."""
     from . import claims as claims_mod
 
-    dirs = {str(Path(p).parent) for p in [*table_paths, seat_path]}
-    if len(dirs) != 1:
-        raise ValueError(f"the claims' tables must share one folder, got {sorted(dirs)}")
+    folder = _one_folder([*table_paths, seat_path], "the claims' tables")
     spec = claims_mod.read_claims_spec(spec_path)
-    table = claims_mod.evaluate_claims(spec, dirs.pop(), seat_claims=pd.read_csv(seat_path))
+    table = claims_mod.evaluate_claims(spec, folder, seat_claims=pd.read_csv(seat_path))
     counts = table["verdict"].value_counts()
     log.info("claims: %s", ", ".join(f"{int(counts.get(v, 0))} {v}" for v in claims_mod.VERDICTS))
     tables.write_table(

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .config import ConfigError
-from .data import DataError, read_measured_file
+from .data import DataError, decimation_factor, read_measured_file
 
 
 def check_measured_dir(directory: str | os.PathLike, pattern: str, sample_time_s: float | None = None) -> list[str]:
@@ -35,8 +35,7 @@ def check_measured_dir(directory: str | os.PathLike, pattern: str, sample_time_s
         data = read_measured_file(f)
         if sample_time_s is not None:
             dt = float(np.median(np.diff(data.frame["time_s"].to_numpy())))
-            n = round(sample_time_s / dt)
-            if n < 1 or abs(n * dt - sample_time_s) > 1e-6 * sample_time_s:
+            if decimation_factor(dt, sample_time_s) is None:
                 raise DataError(f"{f}: column 1 'time [s]' steps by {dt:g} s, which does not divide "
                                 f"identification.measured.sample_time_s = {sample_time_s:g} s")  # fmt: skip
     return [str(f) for f in files]

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from ..data import DamperData
+from ..data import DamperData, decimation_factor
 from ..metrics import mse, nrmse
 from .bpnet import BPNetwork, LMSettings, MinMaxScaler, TrainingResult, train_lm
 from .features import FORWARD_INPUTS, Split, contiguous_split, forward_features, free_run
@@ -45,8 +45,8 @@ def at_sample_time(data: DamperData, sample_time_s: float) -> DamperData:
     parts = []
     for test_id, g in data.frame.groupby("test_id", sort=False):
         dt = float(np.median(np.diff(g["time_s"].to_numpy())))
-        n = round(sample_time_s / dt)
-        if n < 1 or abs(n * dt - sample_time_s) > 1e-6 * sample_time_s:
+        n = decimation_factor(dt, sample_time_s)
+        if n is None:
             raise ValueError(f"{data.source}: test {test_id} is sampled every {dt:g} s, which does not divide "
                              f"the model's sample time {sample_time_s:g} s")  # fmt: skip
         parts.append(g.iloc[::n])
