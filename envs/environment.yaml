@@ -33,6 +33,7 @@ dependencies:
       - GitPython==3.2.1
       - greenlet==3.5.6
       - humanfriendly==10.1
+      - hypothesis==6.170.15
       - idna==3.22
       - immutables==0.21
       - iniconfig==2.3.1
@@ -62,6 +63,7 @@ dependencies:
       - Pygments==2.21.0
       - pyparsing==3.3.3
       - pytest==9.2.0
+      - pytest-timeout==2.4.0
       - python-dateutil==4.0.0
       - PyYAML==6.0.4
       - referencing==0.37.0
@@ -79,6 +81,7 @@ dependencies:
       - snakemake-interface-report-plugins==1.3.0
       - snakemake-interface-scheduler-plugins==2.0.2
       - snakemake-interface-storage-plugins==4.4.1
+      - sortedcontainers==2.4.0
       - SQLAlchemy==2.0.59
       - sqlmodel==0.0.37
       - sympy==1.14.0
