@@ -15,10 +15,12 @@ Job times come from Snakemake's own metadata (``.snakemake/metadata``).
 
 Usage::
 
-    python benchmarks/pipeline_stages.py [--configfile PATH] [--workdir DIR] [--cores N]
+    python benchmarks/pipeline_stages.py [--configfile PATH] [--workdir DIR] [--cores N] [--repeat K]
 
 ``--workdir .`` runs in the repository itself (its ``results/`` must be empty
-or absent; nothing is deleted).
+or absent; nothing is deleted).  ``--repeat K`` runs the full replication K
+times, each in a fresh temporary folder, prints (a)-(c) for each and then the
+minimum, median and maximum wall time of the K full runs.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from __future__ import annotations
 import argparse
 import json
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -84,10 +87,24 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--configfile", help="config overriding config/config.yaml (e.g. .test/config.yaml)")
     ap.add_argument("--workdir", help="work folder (default: a new temporary folder)")
     ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--repeat", type=int, default=1, help="full runs, each in a fresh temporary folder")
     args = ap.parse_args(argv)
+    if args.repeat > 1:
+        if args.workdir:
+            sys.exit("--repeat runs each replication in a fresh temporary folder: drop --workdir")
+        walls = [one_run(None, args.configfile, args.cores) for _ in range(args.repeat)]
+        print(f"full runs from an empty results/ ({args.repeat}): min {min(walls):.1f} s, median "
+              f"{statistics.median(walls):.1f} s, max {max(walls):.1f} s "
+              f"({min(walls) / 60:.1f} / {statistics.median(walls) / 60:.1f} / {max(walls) / 60:.1f} min)")  # fmt: skip
+        return 0
+    one_run(args.workdir, args.configfile, args.cores)
+    return 0
 
-    if args.workdir:
-        workdir = Path(args.workdir).resolve()
+
+def one_run(workdir_arg: str | None, configfile: str | None, cores: int) -> float:
+    """One full run and one up-to-date run, with the report (a)-(c); returns the full run's wall time [s]."""
+    if workdir_arg:
+        workdir = Path(workdir_arg).resolve()
     else:
         workdir = Path(tempfile.mkdtemp(prefix="mrcascade-bench-")) / "work"
         workdir.mkdir(parents=True)
@@ -97,14 +114,14 @@ def main(argv: list[str] | None = None) -> int:
                                               for p in (workdir / "results").rglob("*")):  # fmt: skip
         sys.exit(f"{workdir / 'results'} is not empty: the benchmark times a run from scratch")
 
-    full = run(workdir, args.configfile, args.cores)
-    noop = run(workdir, args.configfile, args.cores)
+    full = run(workdir, configfile, cores)
+    noop = run(workdir, configfile, cores)
     stages = rule_stages()
     jobs = job_times(workdir)
     t_first = min(j[1] for j in jobs)
 
     print(f"work folder: {workdir}")
-    print(f"config: config/config.yaml{' + ' + args.configfile if args.configfile else ''}, {args.cores} cores")
+    print(f"config: config/config.yaml{' + ' + configfile if configfile else ''}, {cores} cores")
     print(f"full run from an empty results/: {full:8.1f} s ({full / 60:.1f} min), {len(jobs)} jobs")
     print(f"up-to-date run:                  {noop:8.1f} s")
     print()
@@ -123,7 +140,8 @@ def main(argv: list[str] | None = None) -> int:
     print("longest jobs:")
     for rule, start, end in sorted(jobs, key=lambda j: j[1] - j[2])[:10]:
         print(f"  {rule:32s} {end - start:7.1f} s  (start {start - t_first:7.1f} s)")
-    return 0
+    print(flush=True)
+    return full
 
 
 if __name__ == "__main__":

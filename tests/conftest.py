@@ -18,19 +18,6 @@ ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"
 
 
-def pytest_addoption(parser):
-    parser.addoption("--full", action="store_true", help="also run the full default replication (tests marked full)")
-
-
-def pytest_collection_modifyitems(config, items):
-    if config.getoption("--full"):
-        return
-    skip = pytest.mark.skip(reason="the full default replication: opt in with --full")
-    for item in items:
-        if "full" in item.keywords:
-            item.add_marker(skip)
-
-
 @pytest.fixture(scope="session")
 def default_config() -> dict:
     return load_config(ROOT / "config" / "config.yaml")

@@ -1,28 +1,76 @@
-"""A fresh run of the full default replication reproduces the committed tables exactly.
+"""CI regenerates every committed number: the full default replication, from an empty ``results/``.
 
-Opt-in (``python3 workflow/run.py test --full tests/test_full_replication.py``): it runs
-the whole default DAG from an empty ``results/`` in a temporary folder, which
-takes the full replication's run time (see ``benchmarks/pipeline_stages.py``).
-CI runs the reduced configuration and ``tests/test_committed_results.py`` instead.
+The checkout is copied to a temporary folder without its results (the tracked
+files, or every file but the outputs where there is no git), the whole default
+DAG runs there as ``python3 workflow/run.py replicate`` runs it, and every
+committed CSV table, ``results/REPLICATION.md`` and every committed PNG must
+come out identical.  A failure lists each changed table cell (table, row key,
+column, committed value, produced value): a change that moves a number has to
+commit the regenerated results, and ``git diff`` then shows what it did.
+
+Skip it locally with ``-m "not full"`` (it takes the full replication's run
+time, about 5 minutes on two cores).
 """
 
 from __future__ import annotations
 
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
+from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results
+
 from .conftest import ROOT
-from .test_workflow import make_workdir, snakemake_default
 
 pytestmark = [pytest.mark.full, pytest.mark.workflow]
 
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+SKIP = {".venv", ".snakemake", ".git", "logs", ".pytest_cache", ".ruff_cache", "__pycache__"}
 
-def test_a_fresh_full_run_reproduces_every_committed_table(tmp_path):
-    work = make_workdir(tmp_path / "full")
-    snakemake_default(work, timeout=3 * 3600)
-    committed = sorted((ROOT / "results" / "tables").glob("*.csv"))
-    produced = sorted((work / "results" / "tables").glob("*.csv"))
-    assert [p.name for p in produced] == [p.name for p in committed]
-    differ = [p.name for p in committed if (work / "results" / "tables" / p.name).read_bytes() != p.read_bytes()]
-    assert not differ, f"tables that differ from the committed ones: {differ}"
-    page = "results/REPLICATION.md"
-    assert (work / page).read_text() == (ROOT / page).read_text()
+
+def tracked_files(root: Path) -> list[str] | None:
+    """The files git tracks under ``root`` (relative paths), or None outside a git checkout."""
+    if not (root / ".git").exists() or shutil.which("git") is None:
+        return None
+    proc = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=False)
+    if proc.returncode != 0:
+        return None
+    return [p for p in proc.stdout.decode().split("\0") if p]
+
+
+def copy_checkout(root: Path, dest: Path) -> Path:
+    """``root``'s files without the committed results (and without environments and caches) in ``dest``."""
+    outputs = set(committed_files(root))
+    files = tracked_files(root)
+    if files is None:
+        files = [str(p.relative_to(root)) for p in root.rglob("*")
+                 if p.is_file() and not SKIP & set(p.relative_to(root).parts)]  # fmt: skip
+    for rel in files:
+        if rel in outputs or (rel.startswith(("results/", "paper_figs/")) and not rel.endswith("README.md")):
+            continue
+        target = dest / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / rel, target)
+    return dest
+
+
+def test_the_copy_holds_the_workflow_and_no_results(tmp_path):
+    copy = copy_checkout(ROOT, tmp_path / "checkout")
+    for needed in ("Snakefile", "config/config.yaml", "workflow/rules/common.smk", "resources/claims.csv"):
+        assert (copy / needed).is_file(), needed
+    assert committed_files(copy) == []
+    assert committed_files(ROOT), f"nothing committed matches {COMMITTED_PATTERNS}"
+
+
+@pytest.mark.timeout(2700)
+def test_a_fresh_full_run_regenerates_every_committed_result(tmp_path):
+    copy = copy_checkout(ROOT, tmp_path / "checkout")
+    cmd = [str(SNAKEMAKE), "--snakefile", str(copy / "Snakefile"), "--directory", str(copy),
+           "--profile", str(copy / "profiles" / "default")]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=2400)
+    assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    comparison = compare_results(ROOT, copy)
+    assert comparison.identical, "\n" + comparison.report()

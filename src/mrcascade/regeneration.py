@@ -1,0 +1,163 @@
+"""Committed results against a fresh regeneration: which files and which table cells changed.
+
+The tables, the summary page and the PNG figures of the full default run are
+committed.  CI regenerates them from the code and compares: a CSV table cell
+by cell (table, row key, column, committed value, produced value), any other
+file byte for byte.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+COMMITTED_PATTERNS = ("results/tables/*.csv", "results/REPLICATION.md", "results/figures/*.png", "paper_figs/*.png")
+
+
+@dataclass(frozen=True)
+class CellChange:
+    """One cell of a CSV table that differs: ``row`` is the row's key (``column=value`` of the key
+    columns), ``column`` the column; a row or column that exists on one side only has ``""`` on the
+    other."""
+
+    table: str
+    row: str
+    column: str
+    committed: str
+    produced: str
+
+
+def _read(path: Path) -> tuple[list[str], list[list[str]]]:
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        return [], []
+    return rows[0], rows[1:]
+
+
+def row_key_columns(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[int]:
+    """The fewest leading columns whose values identify every row (at most 4; none when no such prefix
+    exists, the rows are then keyed by their number).
+
+    Columns that hold a number in every row are skipped unless nothing else identifies the rows, so
+    that a changed number does not change the key of its own row.
+    """
+
+    def numeric(k: int) -> bool:
+        try:
+            for r in rows:
+                float(r[k])
+        except (ValueError, IndexError):
+            return False
+        return True
+
+    candidates = [k for k in range(len(header)) if not numeric(k)]
+    for pool in (candidates, list(range(len(header)))):
+        for n in range(1, min(4, len(pool)) + 1):
+            cols = pool[:n]
+            keys = [tuple(r[k] if k < len(r) else "" for k in cols) for r in rows]
+            if len(set(keys)) == len(keys):
+                return cols
+    return []
+
+
+def _keyed(header, rows, cols) -> dict[str, list[str]]:
+    if not cols:
+        return {f"row {i + 1}": r for i, r in enumerate(rows)}
+    return {", ".join(f"{header[k]}={r[k] if k < len(r) else ''}" for k in cols): r for r in rows}
+
+
+def diff_tables(committed: str | os.PathLike, produced: str | os.PathLike, name: str | None = None) -> list[CellChange]:
+    """Every cell that differs between two CSV tables, rows matched by the key of the committed table
+    (:func:`row_key_columns`), columns by name."""
+    name = name or Path(committed).name
+    h0, r0 = _read(Path(committed))
+    h1, r1 = _read(Path(produced))
+    cols = row_key_columns(h0, r0)
+    if cols and (max(cols) >= len(h1) or [h1[k] for k in cols] != [h0[k] for k in cols]):
+        cols = []
+    a, b = _keyed(h0, r0, cols), _keyed(h1, r1, cols)
+    changes = []
+    for col in [c for c in h0 if c not in h1]:
+        changes.append(CellChange(name, "(every row)", col, "column present", ""))
+    for col in [c for c in h1 if c not in h0]:
+        changes.append(CellChange(name, "(every row)", col, "", "column present"))
+    shared = [c for c in h0 if c in h1]
+    for key, row in a.items():
+        if key not in b:
+            changes.append(CellChange(name, key, "(row)", ",".join(row), ""))
+            continue
+        other = b[key]
+        for col in shared:
+            v0 = row[h0.index(col)] if h0.index(col) < len(row) else ""
+            v1 = other[h1.index(col)] if h1.index(col) < len(other) else ""
+            if v0 != v1:
+                changes.append(CellChange(name, key, col, v0, v1))
+    for key, row in b.items():
+        if key not in a:
+            changes.append(CellChange(name, key, "(row)", "", ",".join(row)))
+    return changes
+
+
+def committed_files(root: str | os.PathLike) -> list[str]:
+    """Paths (relative to ``root``, sorted) of the committed results: tables, summary page, figures."""
+    root = Path(root)
+    return sorted({str(p.relative_to(root)) for pattern in COMMITTED_PATTERNS for p in root.glob(pattern)})
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """Outcome of :func:`compare_results`: cell changes of the CSV tables, other files that differ,
+    and files on one side only."""
+
+    cells: list[CellChange]
+    differing: list[str]
+    only_committed: list[str]
+    only_produced: list[str]
+
+    @property
+    def identical(self) -> bool:
+        return not (self.cells or self.differing or self.only_committed or self.only_produced)
+
+    def report(self, limit: int = 200) -> str:
+        """A readable account of every difference: a table of the changed cells, then the files."""
+        lines = []
+        if self.cells:
+            head = ("table", "row", "column", "committed", "produced")
+            shown = [(c.table, c.row, c.column, c.committed, c.produced) for c in self.cells[:limit]]
+            widths = [min(60, max(len(str(r[k])) for r in [head, *shown])) for k in range(5)]
+
+            def fmt(r):
+                return " | ".join(str(v)[:60].ljust(w) for v, w in zip(r, widths, strict=True)).rstrip()
+
+            lines += [f"{len(self.cells)} table cell(s) differ from the committed results:", fmt(head),
+                      "-+-".join("-" * w for w in widths), *(fmt(r) for r in shown)]  # fmt: skip
+            if len(self.cells) > limit:
+                lines.append(f"... and {len(self.cells) - limit} more")
+        for title, items in (("files that differ (bytes)", self.differing),
+                             ("committed but not produced", self.only_committed),
+                             ("produced but not committed", self.only_produced)):  # fmt: skip
+            if items:
+                lines.append(f"{title}: {', '.join(items)}")
+        return "\n".join(lines)
+
+
+def compare_results(committed_root: str | os.PathLike, produced_root: str | os.PathLike) -> Comparison:
+    """Compare the committed results under ``committed_root`` with a regeneration under ``produced_root``."""
+    a, b = Path(committed_root), Path(produced_root)
+    mine, theirs = committed_files(a), committed_files(b)
+    cells, differing = [], []
+    for rel in sorted(set(mine) & set(theirs)):
+        if (a / rel).read_bytes() == (b / rel).read_bytes():
+            continue
+        if rel.endswith(".csv"):
+            found = diff_tables(a / rel, b / rel, rel)
+            cells += found
+            if not found:  # same cells, other bytes (e.g. line endings)
+                differing.append(rel)
+        else:
+            differing.append(rel)
+    return Comparison(cells, differing, sorted(set(mine) - set(theirs)), sorted(set(theirs) - set(mine)))
