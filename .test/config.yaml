@@ -18,6 +18,7 @@ protocol:
     duration_s: 20.0
 identification:
   decimate: 5                 # networks at 200 Hz: a quarter of the default's training time
+  withheld_frequency_Hz: 1.66 # 0.8 Hz is not generated here
   forward:
     one_step:
       max_epochs: 30

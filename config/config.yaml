@@ -133,8 +133,12 @@ identification:
   decimate: 2                # model rate = DAQ rate / decimate: 500 Hz (ERRATA.md, E14)
   training_kinds: [sine]     # tests the forward network is trained on: sine (the paper), optionally current_steps (E20)
   train_fraction: 0.75       # share of each contiguous block used for training (paper: 75 %)
+  validation_fraction: 0.2   # share of each block's training part held out to early-stop and select models on;
+                             # the test part (the other 25 %) is scored once (ERRATA.md, E32)
   split_blocks: 5            # contiguous blocks per test for the train/test split: not a divisor of the
                              # 4 stroke cycles (ramp + 3), so the test segments cover every phase (E15)
+  withheld_frequency_Hz: 0.8 # out-of-distribution check: the forward network retrained without the tests at this
+                             # stroke frequency, scored on them (one of protocol.sine.frequencies_Hz) [Hz]
   forward:
     n_hidden: 12             # hidden tanh neurons q (paper: 12)
     seed: 1                  # seed of the initial weights
@@ -144,7 +148,7 @@ identification:
     free_run_start: static   # start of the free-run LM: static (3-input network, zero feedback weight) or one_step
     free_run:                # output-error LM on the free-run residual (ERRATA.md, E15)
       max_epochs: 80
-      max_fail: 1000000      # no early stop: the free-run loss is judged on the test blocks afterwards
+      max_fail: 1000000      # no early stop: the last epoch is kept; scored on the validation and test blocks
   hidden_study:              # the paper's trial of q = sqrt(m + g) + a (Section 2.2), same data and seed
     sizes: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
     decimate: 5              # the trial runs at 200 Hz to bound its run time (E18)

@@ -1,21 +1,17 @@
-"""The committed results of the full default replication, checked without rerunning it.
+"""The committed results of the full default replication, checked against their recorded outcomes.
 
 ``results/tables/*.csv``, ``results/REPLICATION.md`` and the PNG figures are
-committed (a reader sees the results without running anything; a changed
-number shows in review).  These tests check
+committed, and ``tests/test_full_replication.py`` regenerates them and fails on
+any difference.  These tests check
 
-- each paper number against its tolerance band (the band is data:
-  ``resources/paper_comparison.csv``), and each claim's verdict, against the
-  outcome recorded in ``resources/expected_outcomes.csv``; a recorded miss is
-  an expected failure, and one that starts to pass fails the run, so the record
-  cannot go stale;
+- each paper number (its verdict against its band and, for a miss, the side
+  of the band it lies on) and each claim's verdict against the outcome recorded
+  in ``resources/expected_outcomes.csv``, directly: a NaN, an error, a miss
+  moving to the other side and a verdict flipping either way each fail naming
+  the row (``tests/test_outcomes.py`` shows each on doctored tables);
 - that the committed comparison, claims table and summary page are exactly what
   the package computes from the committed tables;
 - that every figure the summary links is committed.
-
-That a fresh full run reproduces the committed tables byte for byte is
-``tests/test_full_replication.py`` (opt-in, ``--full``: it takes the full
-replication's run time).
 """
 
 from __future__ import annotations
@@ -26,13 +22,12 @@ import pandas as pd
 import pytest
 
 from mrcascade import claims as claims_mod
-from mrcascade import report, tables
+from mrcascade import outcomes, report, tables
 
 from .conftest import ROOT
 
 TABLES = ROOT / "results" / "tables"
 RESOURCES = ROOT / "resources"
-OUTCOMES = {"within", "outside", "holds", "does not hold", "not testable here"}
 
 
 def _read_rows(path) -> list[dict[str, str]]:
@@ -40,59 +35,31 @@ def _read_rows(path) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def _expected() -> dict[tuple[str, str], dict[str, str]]:
-    rows = _read_rows(RESOURCES / "expected_outcomes.csv")
-    bad = [r for r in rows if r["kind"] not in ("number", "claim") or r["expected"] not in OUTCOMES]
-    assert not bad, f"resources/expected_outcomes.csv: bad kind or expected outcome in {bad}"
-    return {(r["kind"], r["id"]): r for r in rows}
-
-
-EXPECTED = _expected()
-
-
-NOT_TESTABLE = {r["id"] for r in _read_rows(RESOURCES / "claims.csv") if r["check"] == "not_testable"}
-
-
-def _params(kind: str, rows: list[dict[str, str]], passing: str) -> list:
-    """One case per committed row; its expected outcome: recorded, else not testable (claims the spec
-    marks so), else ``passing``."""
-    out = []
-    for row in rows:
-        default = "not testable here" if kind == "claim" and row["id"] in NOT_TESTABLE else passing
-        exp = EXPECTED.get((kind, row["id"]), {"expected": default, "reason": ""})
-        marks = []
-        if exp["expected"] not in (passing, "not testable here"):
-            marks = [pytest.mark.xfail(reason=f"recorded {exp['expected']}: {exp['reason']}", strict=True)]
-        out.append(pytest.param(row, exp["expected"], id=row["id"], marks=marks))
-    return out
-
-
-MAP = {r["id"]: r for r in _read_rows(RESOURCES / "paper_comparison.csv")}
+EXPECTED = outcomes.read_expected_outcomes(RESOURCES / "expected_outcomes.csv")
 COMPARISON = _read_rows(TABLES / "paper_comparison.csv")
 CLAIMS = _read_rows(TABLES / "claims.csv")
 
 
-def test_every_recorded_outcome_names_a_committed_row():
-    ids = {("number", r["id"]) for r in COMPARISON} | {("claim", r["id"]) for r in CLAIMS}
-    assert set(EXPECTED) <= ids, sorted(set(EXPECTED) - ids)
+def test_every_row_has_a_recorded_outcome_and_every_record_a_row():
+    problems = outcomes.coverage_problems(pd.DataFrame(COMPARISON), pd.DataFrame(CLAIMS), EXPECTED)
+    assert not problems, "\n".join(problems)
 
 
-@pytest.mark.parametrize(("row", "expected"), _params("number", COMPARISON, "within"))
-def test_paper_number_is_within_its_band(row, expected):
-    band = MAP[row["id"]]
-    paper, ours, f = float(row["paper"]), float(row["ours"]), float(band["tolerance_factor"])
-    assert band["band"] in ("factor", "upper_bound")
-    inside = ours <= paper * f if band["band"] == "upper_bound" else paper / f <= ours <= paper * f
-    assert (row["within_tolerance"] == "True") == inside, "the committed flag disagrees with the band"
-    assert inside, f"ours {ours:.4g} against the paper's {paper:.4g} ({band['band']}, factor {f:g})"
+@pytest.mark.parametrize("row", COMPARISON, ids=[r["id"] for r in COMPARISON])
+def test_paper_number_has_its_recorded_outcome(row):
+    problem = outcomes.number_problem(row, EXPECTED.get(("number", row["id"])))
+    assert problem is None, problem
 
 
-@pytest.mark.parametrize(("row", "expected"), _params("claim", CLAIMS, "holds"))
-def test_claim_verdict(row, expected):
-    if expected == "not testable here":
-        assert row["verdict"] == "not testable here"
-    else:
-        assert row["verdict"] == "holds", row["evidence"]
+@pytest.mark.parametrize("row", CLAIMS, ids=[r["id"] for r in CLAIMS])
+def test_claim_has_its_recorded_verdict(row):
+    problem = outcomes.claim_problem(row, EXPECTED.get(("claim", row["id"])))
+    assert problem is None, problem
+
+
+def test_every_row_recomputed_from_the_committed_tables_has_its_recorded_outcome():
+    problems = outcomes.check_tables(TABLES, RESOURCES, seat_claims=TABLES / "claims_seat.csv")
+    assert not problems, "\n".join(problems)
 
 
 def test_committed_comparison_is_computed_from_the_committed_tables(tmp_path):
@@ -132,6 +99,14 @@ def _linked_figures(text: str) -> list[str]:
 
 def test_every_linked_figure_is_committed():
     figures = _linked_figures((ROOT / "results" / "REPLICATION.md").read_text())
-    assert len(figures) >= 15
+    assert len(figures) >= 16
     missing = [f for f in figures if not (ROOT / f).is_file()]
     assert not missing
+
+
+def test_the_summary_opens_with_the_measured_rows_only():
+    first = (ROOT / "results" / "REPLICATION.md").read_text().splitlines()[0]
+    comparison = pd.read_csv(TABLES / "paper_comparison.csv")
+    measured = comparison[(comparison["kind"] == "measured") & comparison["ours"].notna()]
+    assert f"Of the {len(measured)} measured numbers the paper reports, {int(measured['within_2x'].sum())} are" in first
+    assert f"and {int(measured['within_3x'].sum())} within 3x" in first

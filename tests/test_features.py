@@ -49,6 +49,25 @@ def test_contiguous_split_keeps_blocks_together():
         contiguous_split(data, 1.0, 2)
 
 
+def test_the_validation_rows_are_carved_from_the_training_part_of_every_block():
+    data = two_tests()
+    plain = contiguous_split(data, 0.75, n_blocks=2)
+    split = contiguous_split(data, 0.75, n_blocks=2, validation_fraction=0.2)
+    # the test rows are those of the split without validation; round(0.2 * 38) = 8 of each block's 38 validate
+    np.testing.assert_array_equal(split.test, plain.test)
+    np.testing.assert_array_equal(split.train | split.validation, plain.train)
+    assert split.validation.sum() == 4 * 8 and not (split.train & split.validation).any()
+    # each block: 30 train, 8 validation, 12 test, in that order
+    first = np.select([split.train[:50], split.validation[:50]], [0, 1], 2)
+    np.testing.assert_array_equal(first, [0] * 30 + [1] * 8 + [2] * 12)
+    seg = split.segments(data, "validation")
+    assert sorted(set(seg["test_id"])) == ["t0/b0", "t0/b1", "t1/b0", "t1/b1"] and len(seg) == 32
+    with pytest.raises(ValueError, match="validation_fraction"):
+        contiguous_split(data, 0.75, 2, validation_fraction=1.0)
+    with pytest.raises(ValueError, match="part must be one of"):
+        split.mask("tests")
+
+
 def test_free_run_matches_a_step_by_step_reference_loop():
     data = two_tests(300)
     f = data.frame

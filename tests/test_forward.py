@@ -13,7 +13,7 @@ from mrcascade.signals import sine_stroke
 from mrcascade.testbed.rig import Testbed
 
 CFG = {
-    "decimate": 5, "train_fraction": 0.75, "split_blocks": 2,
+    "decimate": 5, "train_fraction": 0.75, "validation_fraction": 0.2, "split_blocks": 2,
     "forward": {"n_hidden": 6, "seed": 1, "one_step": {"max_epochs": 100, "max_fail": 6},
                 "free_run": {"max_epochs": 15, "max_fail": 1000}},
 }  # fmt: skip
@@ -40,7 +40,7 @@ def test_free_run_training_improves_the_free_run_test_error(ident):
     assert refined < one
     # one step ahead the measured previous force makes the error small whatever the training
     assert err.loc[("one-step trained", "one-step", "test"), "nrmse"] < 0.1
-    assert len(err) == 8 and (err["mse_kN2"] >= 0).all()
+    assert len(err) == 12 and (err["mse_kN2"] >= 0).all()
 
 
 def test_per_test_table_and_model_round_trip(ident, tmp_path):

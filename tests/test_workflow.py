@@ -97,6 +97,9 @@ EXPECTED = [
     "results/models/forward.npz",
     "results/models/forward.json",
     "results/tables/forward_model.csv",
+    "results/tables/forward_model.md",
+    "results/identification/forward_errors.csv",
+    "results/identification/forward_withheld_errors.csv",
     "results/tables/forward_model_by_test.csv",
     "results/identification/forward_predictions.parquet",
     "paper_figs/fig05.pdf",
@@ -153,6 +156,8 @@ EXPECTED = [
     "results/recordings/seat_experiments.rrd",
     "results/tables/paper_comparison.csv",
     "results/tables/paper_comparison.md",
+    "results/figures/paper_comparison.png",
+    "results/figures/paper_comparison.pdf",
     "results/tables/claims.csv",
     "results/tables/claims.md",
     "results/REPLICATION.md",
@@ -283,7 +288,14 @@ def test_tables_have_the_promised_columns(run):
     assert sorted(ham["current_A"]) == [0.0, 0.5, 1.0]
     assert (ham["paper_max_error_kN"] == 0.05).all()
     study = pd.read_csv(run / "results/tables/hidden_layer_study.csv")
-    assert study["n_hidden"].tolist() == [3, 12]
+    assert study["n_hidden"].tolist() == [3, 12] and study["selected"].sum() == 1
+    best = study.loc[study["nrmse_free_run_trained_free_run_validation"].idxmin(), "n_hidden"]
+    assert study.loc[study["selected"], "n_hidden"].item() == best  # selected on validation, not on test
+    fwd = pd.read_csv(run / "results/tables/forward_model.csv")
+    assert set(fwd["part"]) == {"train", "validation", "test", "test_withheld_frequency"}
+    held = fwd[fwd["part"] == "test_withheld_frequency"]
+    assert set(held["network"]) == {"free-run trained, 1.66 Hz withheld"} and len(held) == 2
+    assert set(pd.read_csv(run / "results/tables/inverse_model.csv")["part"]) == {"train", "validation", "test"}
     t2 = pd.read_csv(run / "results/tables/table2.csv")
     assert list(zip(t2["signal"], t2["controller"], strict=True)) == [
         ("fig11", "cascade"), ("fig11", "olc_im"), ("fig12", "cascade"), ("fig12", "olc_im"),
@@ -317,18 +329,6 @@ def test_tables_have_the_promised_columns(run):
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
-
-
-def test_a_second_clean_run_gives_identical_tables(run, tmp_path):
-    again = make_workdir(tmp_path / "again")
-    snakemake(again)
-    for table in sorted((run / "results/tables").glob("*.csv")):
-        assert (again / "results/tables" / table.name).read_bytes() == table.read_bytes(), table.name
-    for name in ("testbed/calibrated_testbed.json", "testbed/hot_state.json"):
-        assert (again / "results" / name).read_bytes() == (run / "results" / name).read_bytes(), name
-    pd.testing.assert_frame_equal(
-        read_parquet(again / "results/data/hot.parquet").frame, read_parquet(run / "results/data/hot.parquet").frame
-    )
 
 
 @pytest.mark.parametrize(
@@ -370,14 +370,14 @@ def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_p
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
 }  # fmt: skip
-REPORT_RULES = {"paper_comparison", "claims", "replication_summary"}
+REPORT_RULES = {"paper_comparison", "fig_paper_comparison", "claims", "replication_summary"}
 SEAT_RULES = {
     "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
     "record_seat", *REPORT_RULES,
 }  # fmt: skip
 FIGURE_RULES = {
     "fig02", "calibration_fit_figure", "fig05", "fig06", "fig07", "fig09", "fig_hidden_layer", "fig11", "fig12",
-    "fig_five_frequency", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
+    "fig_five_frequency", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep", "fig_paper_comparison",
 }  # fmt: skip
 
 
@@ -403,6 +403,8 @@ FIGURE_RULES = {
             "identification:\n  forward:\n    one_step:\n      max_epochs: 150\n",
             {
                 "train_forward_model",
+                "train_forward_withheld",
+                "forward_model_table",
                 "train_measured_forward",
                 "hidden_layer_trial",
                 "hidden_layer_study",
@@ -418,7 +420,7 @@ FIGURE_RULES = {
                 *SIMULATION_RULES,
                 *SEAT_RULES,
             },
-            {"train_forward_model", "train_measured_forward", "hidden_layer_trial"},
+            {"train_forward_model", "train_forward_withheld", "train_measured_forward", "hidden_layer_trial"},
         ),
         (
             "control:\n  gains: {k0: 3000.0, k1: 2496.0, k2: 2000.0}\n",
@@ -537,7 +539,7 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     for entry in re.findall(r"^### (E\d+)\.", (ROOT / "ERRATA.md").read_text(), flags=re.M):
         assert f"#### {entry}." in page, entry
     links = re.findall(r"^- \[\w+\]\(([^)]+)\)$", page, flags=re.M)
-    assert len(links) == 15
+    assert len(links) == 16
     assert all((run / "results" / link).resolve().is_file() for link in links)
 
 

@@ -94,6 +94,16 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
             f"config key figures.fig09_test: {figs['fig09_test']!r} is not a test of protocol.sine "
             f"(e.g. {min(sine_ids)!r})"
         )
+    withheld = config["identification"]["withheld_frequency_Hz"]
+    if not any(abs(withheld - f) < 1e-12 for f in sine["frequencies_Hz"]):
+        raise ConfigError(
+            f"config key identification.withheld_frequency_Hz: {withheld} is not one of protocol.sine.frequencies_Hz"
+        )
+    if len(sine["frequencies_Hz"]) < 2:
+        raise ConfigError(
+            "config key identification.withheld_frequency_Hz: protocol.sine.frequencies_Hz needs a second frequency "
+            "to train on when one is withheld"
+        )
     peak = config["identification"]["validation"]["peak_speed_m_s"]
     amp_mm = sine["amplitude_mm"]
     speeds = [v if amp_mm is None else 2 * math.pi * f * amp_mm * 1e-3

@@ -120,14 +120,20 @@ def fig05(pred: pd.DataFrame, frequency_Hz: float, currents_A: Sequence[float], 
 
 
 def hidden_layer_study(study: pd.DataFrame, paths: Sequence[str]) -> None:
-    """Test NRMSE against the number of hidden neurons q, one step ahead and in free run."""
+    """Test NRMSE against the number of hidden neurons q, one step ahead and in free run; the free-run
+    validation NRMSE the size is selected on, and the selected size."""
     fig, ax = plt.subplots(figsize=(5.5, 3.6), layout="constrained")
     q = study["n_hidden"]
     ax.plot(q, study["nrmse_one_step_trained_one_step"] * 100, "o-", label="one-step trained, one step ahead")
     ax.plot(q, study["nrmse_one_step_trained_free_run"] * 100, "s:", label="one-step trained, free run")
     ax.plot(q, study["nrmse_free_run_trained_free_run"] * 100, "^-", label="free-run trained, free run")
-    ax.set(xlabel="Hidden neurons q", ylabel="Test NRMSE / %", yscale="log", xticks=list(q),
-           title="Forward network: test error against q")  # fmt: skip
+    ax.plot(q, study["nrmse_free_run_trained_free_run_validation"] * 100, "^--", color="C2", alpha=0.6, mfc="none",
+            label="free-run trained, free run, validation")  # fmt: skip
+    best = study[study["selected"].astype(bool)]
+    ax.plot(best["n_hidden"], best["nrmse_free_run_trained_free_run_validation"] * 100, "o", ms=12, mfc="none",
+            color="k", label=f"selected on validation: q = {int(best['n_hidden'].iloc[0])}")  # fmt: skip
+    ax.set(xlabel="Hidden neurons q", ylabel="NRMSE / %", yscale="log", xticks=list(q),
+           title="Forward network: error against q (test; validation dashed)")  # fmt: skip
     ax.legend(fontsize="small")
     save(fig, paths)
 
@@ -315,4 +321,44 @@ def temperature_sweep(table: pd.DataFrame, paths: Sequence[str]) -> None:
     ax_m.set(xlabel="Damper temperature / °C", ylabel="MSE / kN$^2$", yscale="log")
     ax_e.set(xlabel="Damper temperature / °C", ylabel="Max error / kN")
     ax_m.legend(fontsize="small")
+    save(fig, paths)
+
+
+def paper_comparison(comparison: pd.DataFrame, paths: Sequence[str]) -> None:
+    """Every paper number's ratio ours / paper on a log axis, grouped by table, the 2x and 3x bands
+    shaded; measured rows in the left panel, rows that agree by construction or are a printed erratum in
+    the right one."""
+    comp = comparison[comparison["ours"].notna()].copy()
+    comp["group"] = comp["source"].str.replace(r"\s*\(.*$", "", regex=True)
+    panels = [("measured", comp[comp["kind"] == "measured"]), ("by construction / erratum",
+              comp[comp["kind"] != "measured"])]  # fmt: skip
+    heights = [max(1, len(p)) for _, p in panels]
+    fig, axes = plt.subplots(1, 2, figsize=(11.0, 0.26 * max(heights) + 1.6), layout="constrained", sharex=True)
+    styles = {"measured": ("o", "C0"), "by_construction": ("s", "0.45"), "erratum": ("X", "C3")}
+    for ax, (title, rows) in zip(axes, panels, strict=True):
+        ax.axvspan(1 / 3, 3, color="C2", alpha=0.10, lw=0, label="within 3x")
+        ax.axvspan(1 / 2, 2, color="C2", alpha=0.18, lw=0, label="within 2x")
+        ax.axvline(1.0, color="k", lw=0.8)
+        y = (max(heights) - 1) - np.arange(len(rows))  # top-aligned in both panels
+        upper = (rows["band"] == "upper_bound").to_numpy()
+        for kind, (marker, color) in styles.items():
+            for bound in (False, True):
+                sel = (rows["kind"] == kind).to_numpy() & (upper == bound)
+                if sel.any():
+                    label = kind.replace("_", " ") + (", paper states an upper bound" if bound else "")
+                    ax.plot(rows["ratio"].to_numpy(float)[sel], y[sel], "<" if bound else marker, color=color,
+                            ls="none", ms=6, mfc=color if kind == "measured" else "none", label=label)  # fmt: skip
+        ax.set_yticks(y, rows["id"].tolist(), fontsize="x-small")
+        groups = rows["group"].to_numpy()
+        for k in range(1, len(rows)):
+            if groups[k] != groups[k - 1]:
+                ax.axhline(y[k] + 0.5, color="0.8", lw=0.6)
+        ax.set(xscale="log", xlabel="ours / paper", title=title, ylim=(-0.7, max(heights) - 0.3))
+    axes[0].set_xlim(min(0.1, comp["ratio"].min() / 1.5), max(10.0, comp["ratio"].max() * 1.5))
+    handles = {}
+    for ax in axes:
+        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            handles.setdefault(label, h)
+    fig.legend(handles.values(), handles.keys(), loc="outside lower center", ncol=4, fontsize="small")
+    fig.suptitle("The paper's numbers against ours", fontsize="medium")
     save(fig, paths)

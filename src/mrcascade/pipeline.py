@@ -227,11 +227,12 @@ def calibration_fit_figure(fit_path: str, table_path: str, paths: list[str]) -> 
 
 
 def train_forward_model(
-    data_path: str, cfg: dict, model_out: str, errors_csv: str, errors_md: str, by_test_csv: str, predictions_out: str,
+    data_path: str, cfg: dict, model_out: str, errors_out: str, by_test_csv: str, predictions_out: str,
     ablation_csv: str, ablation_md: str, ablation_predictions_out: str,
 ) -> None:  # fmt: skip
-    """Train the forward networks (one-step, 3-input, free-run LM); write the model used downstream, its error
-    tables, and the 3-input network's (Fig. 6(a)) errors and predictions."""
+    """Train the forward networks (one-step, 3-input, free-run LM); write the model used downstream, its
+    errors (``errors_out``, joined into ``forward_model.csv`` by :func:`forward_model_table`), and the
+    3-input network's (Fig. 6(a)) errors and predictions."""
     # Imported here: torch takes seconds to import, and the other rules' jobs do not need it.
     from .identification.bpnet import data_fingerprint
     from .identification.forward import (
@@ -248,16 +249,7 @@ def train_forward_model(
         log.info("%s LM: %d epochs, %.1f s, stop: %s, train %.3g, val %s",
                  label, r.epochs, r.wall_time_s, r.stop_reason, r.train_mse, r.val_mse)  # fmt: skip
     ident.free_run.save(model_out, data_fingerprint(ident.data.frame, ident.data.source))
-    errors = forward_errors(ident)
-    tables.write_table(
-        errors, errors_csv, errors_md, "Forward static network: one-step and free-run errors",
-        f"{len(ident.data.test_ids)} sinusoidal tests at {1000 / cfg['decimate']:g} Hz (DAQ 1 kHz / "
-        f"{cfg['decimate']}); contiguous {cfg['train_fraction']:.0%}/{1 - cfg['train_fraction']:.0%} split in "
-        f"{cfg['split_blocks']} blocks per test. Free run: each segment from its first measured force, then the "
-        f"network's own output. The free-run training starts from the {ident.free_run_start.replace('_', '-')} "
-        f"network (ERRATA.md, E15). The model is judged by the free-run test error "
-        f"(NRMSE {_free_run_test_nrmse(errors):.2%}).",
-    )  # fmt: skip
+    tables.write_table(forward_errors(ident), errors_out)
     tables.write_table(free_run_by_test(ident), by_test_csv)
     with atomic_write(predictions_out) as tmp:
         predictions(ident).to_parquet(tmp, index=False)
@@ -268,6 +260,40 @@ def train_forward_model(
     )  # fmt: skip
     with atomic_write(ablation_predictions_out) as tmp:
         ablation_predictions(ident).to_parquet(tmp, index=False)
+
+
+def train_forward_withheld(data_path: str, cfg: dict, frequency_Hz: float, errors_out: str) -> None:
+    """Train the forward networks as :func:`train_forward_model` does, without the tests at the stroke
+    frequency ``frequency_Hz`` [Hz]; write the downstream network's errors in and out of distribution."""
+    from .identification.forward import identify_forward, model_data, split_frequency, withheld_frequency_errors
+
+    kept, withheld = split_frequency(read_parquet(data_path), frequency_Hz)
+    ident = identify_forward(kept, cfg)
+    log.info("trained without %g Hz on %d tests, free-run LM %d epochs, %.1f s", frequency_Hz,
+             len(ident.data.test_ids), ident.free_run.epochs, ident.free_run.wall_time_s)  # fmt: skip
+    held = model_data(withheld, cfg["decimate"], cfg.get("training_kinds", ("sine",)))
+    tables.write_table(withheld_frequency_errors(ident, held, frequency_Hz, cfg), errors_out)
+
+
+def forward_model_table(errors_path: str, withheld_path: str, cfg: dict, frequency_Hz: float, csv: str, md: str):
+    """``forward_model.csv``: the errors of the forward networks, and of the network trained with one stroke
+    frequency withheld (parts ``train``, ``validation``, ``test``, ``test_withheld_frequency``)."""
+    errors = pd.concat([pd.read_csv(errors_path), pd.read_csv(withheld_path)], ignore_index=True)
+    fr = errors[errors["mode"] == "free-run"].set_index(["network", "part"])["nrmse"]
+    held = f"free-run trained, {frequency_Hz:g} Hz withheld"
+    start = cfg["forward"].get("free_run_start", "static").replace("_", "-")
+    val = cfg["validation_fraction"]
+    tables.write_table(
+        errors, csv, md, "Forward static network: one-step and free-run errors",
+        f"Sinusoidal tests at {1000 / cfg['decimate']:g} Hz (DAQ 1 kHz / {cfg['decimate']}); each test in "
+        f"{cfg['split_blocks']} contiguous blocks, each block's first {cfg['train_fraction']:.0%} for training (of "
+        f"which the last {val:.0%} validation: early stopping) and the rest test, scored once. Free run: each "
+        f"segment from its first measured force, then the network's own output. The free-run training starts from "
+        f"the {start} network (ERRATA.md, E15). The model is judged by the free-run test error (NRMSE "
+        f"{fr[('free-run trained', 'test')]:.2%}). Retrained without the {frequency_Hz:g} Hz tests, its free-run "
+        f"NRMSE is {fr[(held, 'test')]:.2%} on its own test segments and {fr[(held, 'test_withheld_frequency')]:.2%} "
+        f"on the test segments of the withheld frequency.",
+    )  # fmt: skip
 
 
 def fig05(predictions_path: str, frequency_Hz: float, currents_A: list[float], paths: list[str]) -> None:
@@ -361,21 +387,29 @@ def hidden_layer_trial(
 
 
 def hidden_layer_study(trial_paths: list[str], csv: str, md: str) -> None:
-    """One row per hidden-layer size: one-step and free-run test errors of both networks."""
+    """One row per hidden-layer size: one-step and free-run errors of both networks on the test segments
+    (columns ``nrmse_*``) and on the validation segments (``*_validation``); the size is selected on the
+    validation errors only (``selected``)."""
     trials = pd.concat([pd.read_csv(p) for p in trial_paths], ignore_index=True)
-    test = trials[trials["part"] == "test"]
-    wide = test.pivot_table(index="n_hidden", columns=["network", "mode"], values="nrmse")
-    wide.columns = [f"nrmse_{'free_run_trained' if n.startswith('free') else 'one_step_trained'}_{m.replace('-', '_')}"
-                    for n, m in wide.columns]  # fmt: skip
-    nmse = test[(test["network"] == "one-step trained") & (test["mode"] == "one-step")].set_index("n_hidden")
-    wide["normalised_mse_one_step"] = nmse["normalised_mse"]
+    parts = []
+    for part, suffix in (("test", ""), ("validation", "_validation")):
+        rows = trials[trials["part"] == part]
+        wide = rows.pivot_table(index="n_hidden", columns=["network", "mode"], values="nrmse")
+        wide.columns = [f"nrmse_{'free_run_trained' if n.startswith('free') else 'one_step_trained'}_"
+                        f"{m.replace('-', '_')}{suffix}" for n, m in wide.columns]  # fmt: skip
+        nmse = rows[(rows["network"] == "one-step trained") & (rows["mode"] == "one-step")].set_index("n_hidden")
+        wide[f"normalised_mse_one_step{suffix}"] = nmse["normalised_mse"]
+        parts.append(wide)
+    wide = pd.concat(parts, axis=1)
     wide["model_rate_Hz"] = trials.groupby("n_hidden")["model_rate_Hz"].first()
     wide = wide.reset_index().sort_values("n_hidden")
-    best = int(wide.loc[wide["nrmse_free_run_trained_free_run"].idxmin(), "n_hidden"])
+    best = int(wide.loc[wide["nrmse_free_run_trained_free_run_validation"].idxmin(), "n_hidden"])
+    wide["selected"] = wide["n_hidden"] == best
     tables.write_table(
-        wide, csv, md, "Hidden-layer study: test errors against the number of hidden neurons q",
-        "Test segments; one-step: the measured previous force as input; free run: the network's own output. "
-        f"Smallest free-run test NRMSE (free-run-trained network) at q = {best}.",
+        wide, csv, md, "Hidden-layer study: errors against the number of hidden neurons q",
+        "nrmse_*: test segments; *_validation: validation segments (carved from the training blocks). One-step: "
+        "the measured previous force as input; free run: the network's own output. Selected on the validation "
+        f"segments only: the smallest free-run validation NRMSE (free-run-trained network) is at q = {best}.",
     )  # fmt: skip
 
 
@@ -418,10 +452,10 @@ def train_inverse_model(
 
     inv_cfg = cfg["inverse"]
     md = model_data(read_parquet(data_path), cfg["decimate"])
-    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"])
+    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
     forward = _forward_network(forward_path)
-    ident = identify_inverse(forward, split.segments(md, "train"), split.segments(md, "test"), inv_cfg,
-                             profile_seed=inv_cfg["profile_seed"])  # fmt: skip
+    ident = identify_inverse(forward, *(split.segments(md, part) for part in ("train", "validation", "test")),
+                             inv_cfg, profile_seed=inv_cfg["profile_seed"])  # fmt: skip
     for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
         log.info("inverse %s LM: %d epochs, %.1f s, stop: %s", label, r.epochs, r.wall_time_s, r.stop_reason)
     ident.free_run.save(model_out, data_fingerprint(ident.train.frame(), f"{data_path} through {forward_path}"))
@@ -429,8 +463,9 @@ def train_inverse_model(
     tables.write_table(
         errors, errors_csv, errors_md, "Inverse network: current error",
         "Inputs: displacement, velocity, force at this sample, current at the previous sample; output: current. "
-        "Trained on the forward network driven by random current steps (ERRATA.md, E19); test: held-out segments "
-        "with a fresh current profile. Free run: the network's previous output, clipped to "
+        "Trained on the forward network driven by random current steps (ERRATA.md, E19), early-stopped on "
+        "validation segments carved from the training blocks; test: held-out segments with a fresh current "
+        "profile, scored once. Free run: the network's previous output, clipped to "
         f"{list(inv_cfg['levels_A'])} A, fed back.",
     )  # fmt: skip
     desired = ident.test.frame()

@@ -12,6 +12,7 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from .data import atomic_write
@@ -38,15 +39,64 @@ def markdown_table(df: pd.DataFrame, columns: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
+def _true(series: pd.Series) -> pd.Series:
+    return series.astype(str).str.lower() == "true"
+
+
 def comparison_summary(comparison: pd.DataFrame) -> str:
     """One sentence: how many of the paper's numbers are within their tolerance band."""
-    within = comparison["within_tolerance"].astype(str).str.lower() == "true"
+    within = _true(comparison["within_tolerance"])
     compared = comparison["ours"].notna()
     out = comparison.loc[compared & ~within, "id"].tolist()
     text = f"{int((compared & within).sum())} of {int(compared.sum())} numbers the paper reports are within their band"
     if out:
         text += f"; outside: {', '.join(f'`{i}`' for i in out)}"
     return text + "."
+
+
+MEASURES = {"max_error_kN": "maximum errors", "mse_kN2": "mean square errors", "error_pct": "error percentages",
+            "normalised_mse": "normalised MSEs", "ours": "values"}  # fmt: skip
+SYSTEMATIC_SHARE = 0.8  # a measure misses systematically when this share of its rows lie on one side ...
+SYSTEMATIC_RATIO = 1.5  # ... and its median ratio is outside [1/r, r]
+SYSTEMATIC_MIN_ROWS = 3
+
+
+def systematic_misses(comparison: pd.DataFrame) -> pd.DataFrame:
+    """The measures (``measure`` column) of the measured rows that miss systematically: at least
+    :data:`SYSTEMATIC_MIN_ROWS` rows, :data:`SYSTEMATIC_SHARE` of them on one side of the paper's value,
+    median ratio outside ``[1/SYSTEMATIC_RATIO, SYSTEMATIC_RATIO]``.  Columns ``measure, rows, above,
+    median_ratio``, largest ``|log2(median_ratio)|`` first."""
+    m = comparison[(comparison["kind"] == "measured") & comparison["ratio"].notna()]
+    rows = []
+    for measure, g in m.groupby("measure", sort=True):
+        r = g["ratio"].astype(float)
+        above, median = int((r > 1).sum()), float(r.median())
+        one_side = max(above, len(r) - above) >= SYSTEMATIC_SHARE * len(r)
+        if len(r) >= SYSTEMATIC_MIN_ROWS and one_side and not 1 / SYSTEMATIC_RATIO <= median <= SYSTEMATIC_RATIO:
+            rows.append({"measure": measure, "rows": len(r), "above": above, "median_ratio": median})
+    out = pd.DataFrame(rows, columns=["measure", "rows", "above", "median_ratio"])
+    return out.iloc[np.argsort(-np.abs(np.log2(out["median_ratio"].to_numpy(float))), kind="stable")]
+
+
+def headline(comparison: pd.DataFrame) -> str:
+    """The first line of the summary: the measured rows only, within 2x and 3x of the paper's value,
+    the median ``|log2(ours/paper)|``, and the measure that misses systematically."""
+    m = comparison[(comparison["kind"] == "measured") & comparison["ours"].notna()]
+    ratio = m["ratio"].astype(float)
+    text = (f"**Of the {len(m)} measured numbers the paper reports, {int(_true(m['within_2x']).sum())} are within 2x "
+            f"of the paper's value and {int(_true(m['within_3x']).sum())} within 3x; median |log2(ours/paper)| = "
+            f"{float(np.median(np.abs(np.log2(ratio)))):.2f}** (rows whose agreement was put in by construction, "
+            "and a printed value the paper contradicts, are not counted).")  # fmt: skip
+    misses = systematic_misses(comparison)
+    if misses.empty:
+        return text + " No measure misses systematically."
+    parts = []
+    for s in misses.itertuples(index=False):
+        side = "above" if s.median_ratio > 1 else "below"
+        n_side = s.above if side == "above" else s.rows - s.above
+        parts.append(f"{MEASURES.get(s.measure, s.measure)} (`{s.measure}`) are {side} the paper's in {n_side} of "
+                     f"{s.rows} rows, median {s.median_ratio:.2g}x")  # fmt: skip
+    return text + " Systematic: " + "; ".join(parts) + "."
 
 
 def claims_summary(claims: pd.DataFrame) -> str:
@@ -97,8 +147,11 @@ def replication_summary(
     page : path
         Where the summary is written (for the relative links).
     """
-    comp_cols = ["source", "quantity", "unit", "paper", "ours", "ratio", "band", "tolerance_factor", "within_tolerance"]
+    comp_cols = ["source", "quantity", "unit", "paper", "ours", "ratio", "kind", "band", "tolerance_factor",
+                 "within_tolerance", "within_2x", "within_3x"]  # fmt: skip
     return "\n".join([
+        headline(comparison),
+        "",
         "# Replication summary",
         "",
         f"Paper: {PAPER}.",
@@ -110,8 +163,10 @@ def replication_summary(
         "",
         "## Paper against us",
         "",
-        comparison_summary(comparison) + " The band of each number (a factor, or an upper bound) is data: "
-        "`resources/paper_comparison.csv`.",
+        comparison_summary(comparison) + " The band of each number (a factor, or an upper bound) and its kind "
+        "(`measured`, `by_construction`: agreement put in, such as a protocol setting or a coefficient the testbed "
+        "is built on; `erratum`: a printed value the paper contradicts) are data: `resources/paper_comparison.csv`. "
+        "`within_2x` and `within_3x` apply a common band to every row (see the figure `paper_comparison`).",
         "",
         markdown_table(comparison, comp_cols),
         "",
@@ -144,5 +199,5 @@ def write_replication_summary(
         tmp.write_text(text)
 
 
-__all__ = ["claims_summary", "comparison_summary", "figure_links", "markdown_table", "replication_summary",
-           "write_replication_summary"]  # fmt: skip
+__all__ = ["claims_summary", "comparison_summary", "figure_links", "headline", "markdown_table", "replication_summary",
+           "systematic_misses", "write_replication_summary"]  # fmt: skip

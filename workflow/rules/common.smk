@@ -76,6 +76,7 @@ def all_targets():
         *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
         "results/recordings/seat_experiments.rrd",
         "results/tables/paper_comparison.csv",
+        "results/figures/paper_comparison.png",
         "results/tables/claims.csv",
         "results/REPLICATION.md",
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
@@ -88,7 +89,7 @@ def all_targets():
 FIGURES = [
     *(f"paper_figs/fig{k:02d}.png" for k in (2, 5, 6, 7, 9, 11, 12, 14, 15, 16, 17)),
     *(f"results/figures/{name}.png" for name in ("calibration_fit", "hidden_layer_study", "five_frequency",
-                                                "temperature_sweep")),
+                                                "temperature_sweep", "paper_comparison")),
 ]  # fmt: skip
 
 
@@ -99,10 +100,12 @@ def subset(mapping, *keys):
 
 
 FORWARD_SETTINGS = subset(
-    config["identification"], "decimate", "training_kinds", "train_fraction", "split_blocks", "forward"
+    config["identification"], "decimate", "training_kinds", "train_fraction", "validation_fraction", "split_blocks",
+    "forward",
 )
+WITHHELD_FREQUENCY_HZ = config["identification"]["withheld_frequency_Hz"]
 MEASURED_FORWARD_SETTINGS = {
-    **subset(config["identification"], "train_fraction", "split_blocks", "forward"),
+    **subset(config["identification"], "train_fraction", "validation_fraction", "split_blocks", "forward"),
     "sample_time_s": config["identification"]["measured"]["sample_time_s"],
 }
 HIDDEN_SIZES = config["identification"]["hidden_study"]["sizes"]

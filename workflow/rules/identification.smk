@@ -8,10 +8,7 @@ rule train_forward_model:
     output:
         model="results/models/forward.npz",
         sidecar="results/models/forward.json",
-        errors=report(
-            "results/tables/forward_model.csv", caption="../report/forward_model.rst", category="Identification"
-        ),
-        errors_md="results/tables/forward_model.md",
+        errors="results/identification/forward_errors.csv",
         by_test=report(
             "results/tables/forward_model_by_test.csv", caption="../report/forward_model_by_test.rst",
             category="Identification",
@@ -35,6 +32,48 @@ rule train_forward_model:
         runtime=20,
     script:
         "../scripts/train_forward_model.py"
+
+
+rule train_forward_withheld:
+    input:
+        data=identification_data,
+    output:
+        "results/identification/forward_withheld_errors.csv",
+    log:
+        "logs/identification/train_forward_withheld.log",
+    params:
+        identification=FORWARD_SETTINGS,
+        frequency_Hz=WITHHELD_FREQUENCY_HZ,
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=4000,
+        runtime=20,
+    script:
+        "../scripts/train_forward_withheld.py"
+
+
+rule forward_model_table:
+    input:
+        errors="results/identification/forward_errors.csv",
+        withheld="results/identification/forward_withheld_errors.csv",
+    output:
+        csv=report("results/tables/forward_model.csv", caption="../report/forward_model.rst", category="Identification"),
+        md="results/tables/forward_model.md",
+    log:
+        "logs/identification/forward_model_table.log",
+    params:
+        identification=FORWARD_SETTINGS,
+        frequency_Hz=WITHHELD_FREQUENCY_HZ,
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/forward_model_table.py"
 
 
 rule fig05:
@@ -287,7 +326,9 @@ rule train_inverse_model:
     log:
         "logs/identification/train_inverse_model.log",
     params:
-        identification=subset(config["identification"], "decimate", "train_fraction", "split_blocks", "inverse"),
+        identification=subset(
+            config["identification"], "decimate", "train_fraction", "validation_fraction", "split_blocks", "inverse"
+        ),
     conda:
         "../../envs/environment.yaml"
     priority: 10  # on the critical path: the studies and figures fill the other core

@@ -23,6 +23,27 @@ rule paper_comparison:
         "../scripts/paper_comparison.py"
 
 
+rule fig_paper_comparison:
+    input:
+        "results/tables/paper_comparison.csv",
+        style="matplotlibrc",
+    output:
+        pdf="results/figures/paper_comparison.pdf",
+        png=report(
+            "results/figures/paper_comparison.png", caption="../report/fig_paper_comparison.rst", category="Report"
+        ),
+    log:
+        "logs/figures/paper_comparison.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/fig_paper_comparison.py"
+
+
 rule claims:
     input:
         spec="resources/claims.csv",

@@ -207,8 +207,8 @@ properties:
   identification:
     type: object
     additionalProperties: false
-    required: [data, decimate, training_kinds, train_fraction, split_blocks, forward, hidden_study, linear_block,
-               inverse, measured, validation]
+    required: [data, decimate, training_kinds, train_fraction, validation_fraction, split_blocks,
+               withheld_frequency_Hz, forward, hidden_study, linear_block, inverse, measured, validation]
     properties:
       data: {enum: [room, hot]}
       decimate: {type: integer, minimum: 1, maximum: 100}
@@ -219,6 +219,8 @@ properties:
         items: {enum: [sine, current_steps]}
         contains: {const: sine}
       train_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      validation_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+      withheld_frequency_Hz: {type: number, exclusiveMinimum: 0}
       split_blocks: {type: integer, minimum: 1, maximum: 100}
       forward:
         type: object

@@ -7,7 +7,6 @@ train_forward_model(
     snakemake.params.identification,
     snakemake.output.model,
     snakemake.output.errors,
-    snakemake.output.errors_md,
     snakemake.output.by_test,
     snakemake.output.predictions,
     snakemake.output.ablation,

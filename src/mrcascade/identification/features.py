@@ -1,4 +1,4 @@
-"""Model inputs built from a data set, the contiguous train/test split, and free-run simulation.
+"""Model inputs built from a data set, the contiguous train/validation/test split, and free-run simulation.
 
 The forward static block of the paper takes four inputs per sample:
 current [A], piston displacement [m], piston velocity [m/s] and the damping
@@ -42,13 +42,37 @@ def forward_features(frame: pd.DataFrame, feedback: bool = True) -> np.ndarray:
     return np.column_stack([X, prev])
 
 
+PARTS = ("train", "validation", "test")
+
+
 @dataclass(frozen=True)
 class Split:
-    """Boolean masks of the training and test rows of a data set, and each row's block index."""
+    """Boolean masks of the training, validation and test rows of a data set, and each row's block index.
+
+    The validation rows are carved from the training part of every block; they early-stop the
+    training and select among models.  The test rows are read once, for the final numbers.
+    """
 
     train: np.ndarray
     test: np.ndarray
     block: np.ndarray
+    validation: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.validation is None:
+            object.__setattr__(self, "validation", np.zeros_like(self.train))
+        if (
+            (self.train & self.validation).any()
+            or (self.train & self.test).any()
+            or (self.validation & self.test).any()
+        ):
+            raise ValueError("the train, validation and test rows must not overlap")
+
+    def mask(self, part: str) -> np.ndarray:
+        """Rows of ``part`` (one of :data:`PARTS`)."""
+        if part not in PARTS:
+            raise ValueError(f"part must be one of {PARTS}, got {part!r}")
+        return {"train": self.train, "validation": self.validation, "test": self.test}[part]
 
     def apply(self, data: DamperData) -> tuple[DamperData, DamperData]:
         f = data.frame
@@ -56,17 +80,18 @@ class Split:
                 DamperData(f[self.test].reset_index(drop=True), f"{data.source}[test]"))  # fmt: skip
 
     def segments(self, data: DamperData, part: str) -> pd.DataFrame:
-        """Rows of ``part`` ("train" or "test") with ``test_id`` made unique per contiguous segment
+        """Rows of ``part`` (one of :data:`PARTS`) with ``test_id`` made unique per contiguous segment
         (``"{test_id}/b{block}"``), so that a free run never crosses the gap between two blocks."""
-        mask = {"train": self.train, "test": self.test}[part]
+        mask = self.mask(part)
         f = data.frame[mask].copy()
         f["test_id"] = f["test_id"].astype(str) + "/b" + self.block[mask].astype(str)
         return f.reset_index(drop=True)
 
 
-def contiguous_split(data: DamperData, train_fraction: float, n_blocks: int) -> Split:
+def contiguous_split(data: DamperData, train_fraction: float, n_blocks: int, validation_fraction: float = 0.0) -> Split:
     """Split every test into ``n_blocks`` contiguous blocks of equal length; in each block the
-    first ``train_fraction`` of the samples train and the rest test.
+    first ``train_fraction`` of the samples are the training part and the rest test; the last
+    ``validation_fraction`` of each block's training part is held out for validation.
 
     A per-sample shuffle would put each test sample between two training
     neighbours one millisecond away; contiguous blocks keep the test samples
@@ -74,16 +99,22 @@ def contiguous_split(data: DamperData, train_fraction: float, n_blocks: int) -> 
     """
     if not 0 < train_fraction < 1:
         raise ValueError(f"train_fraction must be in (0, 1), got {train_fraction}")
+    if not 0 <= validation_fraction < 1:
+        raise ValueError(f"validation_fraction must be in [0, 1), got {validation_fraction}")
     if n_blocks < 1:
         raise ValueError(f"n_blocks must be positive, got {n_blocks}")
     f = data.frame
     train = np.zeros(len(f), dtype=bool)
+    validation = np.zeros(len(f), dtype=bool)
     block_of = np.zeros(len(f), dtype=int)
     for _, idx in f.groupby("test_id", sort=False).indices.items():
         for k, block in enumerate(np.array_split(idx, n_blocks)):
-            train[block[: round(train_fraction * len(block))]] = True
+            n_fit = round(train_fraction * len(block))
+            n_val = round(validation_fraction * n_fit)
+            train[block[: n_fit - n_val]] = True
+            validation[block[n_fit - n_val : n_fit]] = True
             block_of[block] = k
-    return Split(train, ~train, block_of)
+    return Split(train, ~(train | validation), block_of, validation)
 
 
 @njit(cache=True)

@@ -6,9 +6,11 @@ as the paper does.  A network trained one step ahead drifts when fed its own
 output, so the network used downstream is trained by Levenberg-Marquardt on
 the free-run residual of the training segments, starting by default from the
 3-input network (no previous force; Fig. 6(a)) embedded with a zero
-previous-force weight (ERRATA.md, E15).  The networks are scored one step
-ahead and in free run on the training and test segments; the free-run test
-error is the one the model is judged by.
+previous-force weight (ERRATA.md, E15).  The one-step trainings are
+early-stopped on validation segments carved from the training blocks; the
+networks are scored one step ahead and in free run on the training,
+validation and test segments; the free-run test error, read once, is the one
+the model is judged by.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import pandas as pd
 from ..data import DamperData, decimation_factor
 from ..metrics import mse, nrmse
 from .bpnet import BPNetwork, LMSettings, MinMaxScaler, TrainingResult, train_lm
-from .features import FORWARD_INPUTS, Split, contiguous_split, forward_features, free_run
+from .features import FORWARD_INPUTS, PARTS, Split, contiguous_split, forward_features, free_run
 from .free_run_training import Trajectories, train_free_run
 
 
@@ -101,7 +103,9 @@ def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
     free run and leads the refinement to a worse minimum).
     """
     md = model_data(data, cfg["decimate"], cfg.get("training_kinds", ("sine",)))
-    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"])
+    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
+    if not split.validation.any():
+        raise ValueError("identification.validation_fraction leaves no validation rows to early-stop the training on")
     y = md.frame["force_N"].to_numpy()
     fwd = cfg["forward"]
     start_name = fwd.get("free_run_start", "static")
@@ -112,7 +116,7 @@ def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
         X = forward_features(md.frame, feedback=feedback)
         results[name] = train_lm(
             X[split.train], y[split.train], n_hidden=fwd["n_hidden"], seed=fwd["seed"],
-            settings=LMSettings.from_mapping(fwd["one_step"]), X_val=X[split.test], y_val=y[split.test],
+            settings=LMSettings.from_mapping(fwd["one_step"]), X_val=X[split.validation], y_val=y[split.validation],
             input_names=FORWARD_INPUTS if feedback else FORWARD_INPUTS[:3], output_name="force_N",
         )  # fmt: skip
     if start_name == "static":
@@ -124,8 +128,14 @@ def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
     return ForwardIdentification(md, split, results["one_step"], results["static"], refined, start_name)
 
 
+def _error_row(net: BPNetwork, pred: np.ndarray, y: np.ndarray, **labels) -> dict:
+    lo, hi = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
+    return {**labels, "normalised_mse": mse(pred, y) / (hi - lo) ** 2, "mse_kN2": mse(pred, y) * 1e-6,
+            "nrmse": nrmse(pred, y)}  # fmt: skip
+
+
 def forward_errors(ident: ForwardIdentification) -> pd.DataFrame:
-    """One-step and free-run errors of both networks on the training and test segments.
+    """One-step and free-run errors of both networks on the training, validation and test segments.
 
     Columns: ``network`` (one-step trained or free-run trained), ``mode`` (one-step:
     measured previous force; free-run: each segment from its first measured force,
@@ -137,18 +147,54 @@ def forward_errors(ident: ForwardIdentification) -> pd.DataFrame:
     rows = []
     for label, result in (("one-step trained", ident.one_step), ("free-run trained", ident.free_run)):
         net = result.network
-        lo, hi = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
-        for part in ("train", "test"):
-            mask = ident.split.train if part == "train" else ident.split.test
+        for part in PARTS:
+            mask = ident.split.mask(part)
             seg = ident.split.segments(ident.data, part)
             y = seg["force_N"].to_numpy()
             for mode, pred in (("one-step", net.predict(X[mask])), ("free-run", free_run(net, seg))):
-                rows.append({
-                    "network": label, "mode": mode, "part": part,
-                    "normalised_mse": mse(pred, y) / (hi - lo) ** 2,
-                    "mse_kN2": mse(pred, y) * 1e-6, "nrmse": nrmse(pred, y),
-                })  # fmt: skip
+                rows.append(_error_row(net, pred, y, network=label, mode=mode, part=part))
     return pd.DataFrame(rows)
+
+
+def split_frequency(data: DamperData, frequency_Hz: float) -> tuple[DamperData, DamperData]:
+    """The tests of ``data`` at every other stroke frequency (and those without one), and the tests at
+    ``frequency_Hz`` [Hz].  Raises ``ValueError`` when no test, or every test, is at that frequency."""
+    f = data.frame
+    at = np.isclose(f["frequency_Hz"].to_numpy(dtype=float), float(frequency_Hz))
+    if not at.any():
+        raise ValueError(f"{data.source}: no test at the withheld stroke frequency {frequency_Hz:g} Hz")
+    if at.all():
+        raise ValueError(f"{data.source}: every test is at {frequency_Hz:g} Hz, none would be left to train on")
+    return (DamperData(f[~at].reset_index(drop=True), f"{data.source}[without {frequency_Hz:g} Hz]"),
+            DamperData(f[at].reset_index(drop=True), f"{data.source}[{frequency_Hz:g} Hz]"))  # fmt: skip
+
+
+WITHHELD_PART = "test_withheld_frequency"
+
+
+def withheld_frequency_errors(
+    ident: ForwardIdentification, withheld: DamperData, frequency_Hz: float, cfg: dict
+) -> pd.DataFrame:  # fmt: skip
+    """Errors of a network trained without the tests at ``frequency_Hz``: on its own training, validation
+    and test segments (in distribution) and, as part ``test_withheld_frequency``, on the test segments of
+    the withheld tests (``withheld``: the tests at that frequency, at the sample rate of the training
+    data; the same contiguous split as for training, ``cfg``, so that both test errors are over segments
+    of the same length at the same stroke phases), one step ahead and in free run.
+
+    Only the network used downstream (free-run trained) is scored; columns of :func:`forward_errors`,
+    ``network`` naming the withheld frequency.
+    """
+    label = f"free-run trained, {frequency_Hz:g} Hz withheld"
+    errors = forward_errors(ident)
+    errors = errors[errors["network"] == "free-run trained"].assign(network=label)
+    net = ident.network
+    split = contiguous_split(withheld, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
+    seg = split.segments(withheld, "test")
+    y = seg["force_N"].to_numpy()
+    one_step = net.predict(forward_features(withheld.frame)[split.test])
+    extra = [_error_row(net, pred, y, network=label, mode=mode, part=WITHHELD_PART)
+             for mode, pred in (("one-step", one_step), ("free-run", free_run(net, seg)))]  # fmt: skip
+    return pd.concat([errors, pd.DataFrame(extra)], ignore_index=True)
 
 
 def free_run_by_test(ident: ForwardIdentification) -> pd.DataFrame:
@@ -181,19 +227,16 @@ def predictions(ident: ForwardIdentification) -> pd.DataFrame:
 
 
 def ablation_errors(ident: ForwardIdentification) -> pd.DataFrame:
-    """Errors of the 3-input network on the training and test segments (columns of :func:`forward_errors`)."""
+    """Errors of the 3-input network on the training, validation and test segments (columns of
+    :func:`forward_errors`)."""
     X = forward_features(ident.data.frame, feedback=False)
     y = ident.data.frame["force_N"].to_numpy()
     net = ident.static.network
-    lo, hi = float(net.output_scaler.lower[0]), float(net.output_scaler.upper[0])
     rows = []
-    for part, mask in (("train", ident.split.train), ("test", ident.split.test)):
-        pred = net.predict(X[mask])
-        rows.append({
-            "network": "3 inputs (no previous force)", "mode": "static (no feedback)", "part": part,
-            "normalised_mse": mse(pred, y[mask]) / (hi - lo) ** 2, "mse_kN2": mse(pred, y[mask]) * 1e-6,
-            "nrmse": nrmse(pred, y[mask]),
-        })  # fmt: skip
+    for part in PARTS:
+        mask = ident.split.mask(part)
+        rows.append(_error_row(net, net.predict(X[mask]), y[mask], network="3 inputs (no previous force)",
+                               mode="static (no feedback)", part=part))  # fmt: skip
     return pd.DataFrame(rows)
 
 

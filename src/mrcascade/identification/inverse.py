@@ -349,10 +349,10 @@ class InverseIdentification:
 
     Parameters
     ----------
-    train, test : InverseDataset
-        Training and held-out data (different current profiles).
+    train, validation, test : InverseDataset
+        Training, validation and held-out test data (each its own current profiles).
     one_step : TrainingResult
-        One-step (true previous current) LM training, early-stopped on ``test``.
+        One-step (true previous current) LM training, early-stopped on ``validation``.
     free_run : TrainingResult
         Free-run LM training continued from ``one_step.network``.
     current_range_A : (float, float)
@@ -360,6 +360,7 @@ class InverseIdentification:
     """
 
     train: InverseDataset
+    validation: InverseDataset
     test: InverseDataset
     one_step: TrainingResult
     free_run: TrainingResult
@@ -374,6 +375,7 @@ class InverseIdentification:
 def identify_inverse(
     forward_net: BPNetwork,
     train_frame: pd.DataFrame,
+    validation_frame: pd.DataFrame,
     test_frame: pd.DataFrame,
     cfg: Mapping,
     *,
@@ -385,14 +387,15 @@ def identify_inverse(
     ----------
     forward_net : BPNetwork
         Forward static network to invert.
-    train_frame, test_frame : pandas.DataFrame
-        Training and test segments whose motion is used (columns as for :func:`inverse_dataset`).
+    train_frame, validation_frame, test_frame : pandas.DataFrame
+        Training, validation and test segments whose motion is used (columns as for
+        :func:`inverse_dataset`).
     cfg : mapping
         ``n_hidden`` (hidden neurons), ``seed`` (initial weights), ``levels_A`` (current range [A]),
         ``hold_s`` (hold-time range [s]), ``one_step`` and ``free_run`` (:meth:`LMSettings.from_mapping`).
     profile_seed : int
-        Seed of the current profiles; the training and test profiles are drawn from the
-        independent streams ``(profile_seed, 0)`` and ``(profile_seed, 1)``.
+        Seed of the current profiles; the training, test and validation profiles are drawn from
+        the independent streams ``(profile_seed, 0)``, ``(profile_seed, 1)`` and ``(profile_seed, 2)``.
 
     Returns
     -------
@@ -400,22 +403,23 @@ def identify_inverse(
 
     Notes
     -----
-    As for the forward network, the test data early-stop the one-step training
-    (``max_fail``) and the free-run training runs its ``max_epochs`` on the
-    training data.  The free-run training feeds back the unclipped output;
+    As for the forward network, the validation data early-stop the one-step
+    training (``max_fail``) and the free-run training runs its ``max_epochs`` on
+    the training data; the test data are only scored.  The free-run training feeds back the unclipped output;
     :func:`inverse_free_run` and :func:`track_force` clip it to ``levels_A``.
     """
     levels = _range(cfg["levels_A"], "levels_A")
     hold = _range(cfg["hold_s"], "hold_s")
     train = inverse_dataset(forward_net, train_frame, levels, hold, seed=(int(profile_seed), 0))
+    validation = inverse_dataset(forward_net, validation_frame, levels, hold, seed=(int(profile_seed), 2))
     test = inverse_dataset(forward_net, test_frame, levels, hold, seed=(int(profile_seed), 1))
     one = train_lm(
         train.features(), train.current_A, n_hidden=int(cfg["n_hidden"]), seed=int(cfg["seed"]),
-        settings=LMSettings.from_mapping(cfg["one_step"]), X_val=test.features(), y_val=test.current_A,
+        settings=LMSettings.from_mapping(cfg["one_step"]), X_val=validation.features(), y_val=validation.current_A,
         input_names=INVERSE_INPUTS, output_name=INVERSE_OUTPUT,
     )  # fmt: skip
     refined = train_free_run(one.network, train.trajectories(), LMSettings.from_mapping(cfg["free_run"]))
-    return InverseIdentification(train, test, one, refined, levels)
+    return InverseIdentification(train, validation, test, one, refined, levels)
 
 
 # --------------------------------------------------------------------------- free run of the inverse
@@ -533,7 +537,7 @@ def inverse_errors(
 
 
 def identification_errors(ident: InverseIdentification) -> pd.DataFrame:
-    """:func:`inverse_errors` of both trained networks on the training and test data.
+    """:func:`inverse_errors` of both trained networks on the training, validation and test data.
 
     Parameters
     ----------
@@ -543,12 +547,12 @@ def identification_errors(ident: InverseIdentification) -> pd.DataFrame:
     Returns
     -------
     pandas.DataFrame
-        Columns ``network`` (one-step trained or free-run trained), ``part`` (train or test),
+        Columns ``network`` (one-step trained or free-run trained), ``part`` (train, validation or test),
         then those of :func:`inverse_errors`.
     """
     frames = []
     for label, result in (("one-step trained", ident.one_step), ("free-run trained", ident.free_run)):
-        for part, ds in (("train", ident.train), ("test", ident.test)):
+        for part, ds in (("train", ident.train), ("validation", ident.validation), ("test", ident.test)):
             e = inverse_errors(result.network, ds, ident.current_range_A)
             e.insert(0, "part", part)
             e.insert(0, "network", label)
