@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import contextlib
 import glob
+import math
 import os
 import re
 from collections.abc import Iterator
@@ -234,11 +235,31 @@ def parse_measured_name(path: str | os.PathLike) -> MeasuredTestInfo:
     info = MeasuredTestInfo(num(m["amp"]), num(m["freq"]), num(m["cur"]))
     if not 0.0 <= info.current_A <= 2.0:
         raise DataError(f"{path}: current {info.current_A} A in the file name is outside [0, 2] A")
-    if info.frequency_Hz <= 0:
-        raise DataError(f"{path}: frequency in the file name must be positive")
-    if info.amplitude_mm <= 0:
-        raise DataError(f"{path}: amplitude in the file name must be positive")
+    if not 0 < info.frequency_Hz < math.inf:  # a number of 309 digits reads as infinity
+        raise DataError(f"{path}: frequency in the file name must be positive and finite")
+    if not 0 < info.amplitude_mm < math.inf:
+        raise DataError(f"{path}: amplitude in the file name must be positive and finite")
     return info
+
+
+def format_measured_name(amplitude_mm: float, frequency_Hz: float, current_A: float) -> str:
+    """The file name ``{amplitude}mm{frequency}Hz{current}A.txt`` of a test, ``x`` for the decimal point:
+    the inverse of :func:`parse_measured_name` (each number in its shortest exact decimal form, e.g.
+    ``format_measured_name(25, 0.5, 0.75) == "25mm0x5Hz0x75A.txt"``).
+
+    Raises
+    ------
+    ValueError
+        If a number is negative or not finite (the name has no sign and no exponent).
+    """
+
+    def text(value: float, what: str) -> str:
+        value = float(value)
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{what} {value!r}: a measured file name holds finite numbers >= 0 only")
+        return np.format_float_positional(value, trim="-").replace(".", "x")
+
+    return f"{text(amplitude_mm, 'amplitude')}mm{text(frequency_Hz, 'frequency')}Hz{text(current_A, 'current')}A.txt"
 
 
 def read_measured_file(path: str | os.PathLike) -> DamperData:
