@@ -8,6 +8,22 @@ Normalisation is a model concern and never happens here.
 
 Generated data is stored as Parquet (``write_parquet``); measured data arrives
 as whitespace-separated text files, four columns, no header (``read_measured_file``).
+
+What the measured-file parser accepts and what it refuses, and why:
+
+- accepted: Windows line endings (CRLF) and a UTF-8 byte-order mark.  They are
+  encodings a user's tool writes (a spreadsheet export, an editor on Windows),
+  not changes of the data; the file is read as the same numbers.  Blank lines
+  are skipped (but counted in the line numbers of messages).
+- refused, naming the file and the line: a header line (the format has none:
+  a header is most likely a file of another layout) and a line with a fifth
+  column (or any count but four: a column of unknown meaning cannot be dropped
+  silently).
+- refused, naming the file, the line and the column: a decimal comma
+  (``0,5``).  Reading it as a point would guess a locale; reading it as a
+  separator would change the column count; the user fixes the export instead.
+- refused, naming the file: bytes that are not UTF-8 text (e.g. a UTF-16
+  export), and every check of the values listed in ``read_measured_file``.
 """
 
 from __future__ import annotations
@@ -265,35 +281,50 @@ def format_measured_name(amplitude_mm: float, frequency_Hz: float, current_A: fl
 def read_measured_file(path: str | os.PathLike) -> DamperData:
     """Read one measured test (four whitespace-separated columns: s, mm, mm/s, N).
 
+    The file is UTF-8 text; a byte-order mark and Windows (CRLF) line endings are accepted, as are
+    blank lines.  Line numbers in messages count every line of the file, blank ones too.
+
     Raises
     ------
     DataError
-        Naming the file and the column for: an empty file, a wrong number of
-        columns, a non-numeric entry, NaN, a time column that does not increase,
-        values outside the plausible range of the column's unit, a displacement
-        far from the amplitude in the file name, and a velocity column
-        inconsistent with the displacement column.
+        Naming the file (and the line and column where there is one) for: a file that is not
+        UTF-8 text, an empty file, a header line, a wrong number of columns, a decimal comma, a
+        non-numeric entry, NaN or infinity, a time column that does not increase, values outside the
+        plausible range of the column's unit, a displacement far from the amplitude in the file name,
+        and a velocity column inconsistent with the displacement column.
     """
     path = Path(path)
     info = parse_measured_name(path)
     if not path.is_file():
-        raise DataError(f"{path}: no such file")
-    text = path.read_text()
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    if not lines:
+        raise DataError(f"{path}: no such file" if not path.exists() else f"{path}: not a regular file")
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # utf-8-sig: a leading byte-order mark is dropped
+    except UnicodeDecodeError as err:
+        raise DataError(
+            f"{path}: not a UTF-8 text file (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from None
+    numbered = [(k, ln.split()) for k, ln in enumerate(text.split("\n"), start=1) if ln.strip()]
+    if not numbered:
         raise DataError(f"{path}: empty file")
-    rows = []
-    for lineno, line in enumerate(lines, start=1):
-        parts = line.split()
+    first_line, first = numbered[0]
+    if not any(_is_number(v.replace(",", ".")) for v in first):
+        raise DataError(
+            f"{path}: line {first_line} is a header line ({' '.join(first)[:60]!r}); a measured file has no "
+            f"header, only the four numeric columns {MEASURED_COLUMNS}"
+        )
+    rows, linenos = [], []
+    for lineno, parts in numbered:
         if len(parts) != 4:
             raise DataError(f"{path}: line {lineno} has {len(parts)} column(s), expected 4 {MEASURED_COLUMNS}")
         try:
             rows.append([float(v) for v in parts])
         except ValueError:
             k = next(k for k, v in enumerate(parts) if not _is_number(v))
-            raise DataError(
-                f"{path}: line {lineno} has a non-numeric entry {parts[k]!r} in column {k + 1} '{MEASURED_COLUMNS[k]}'"
-            ) from None
+            where = f"line {lineno} has {{}} {parts[k]!r} in column {k + 1} '{MEASURED_COLUMNS[k]}'"
+            if _is_number(parts[k].replace(",", ".")):
+                raise DataError(f"{path}: {where.format('a decimal comma')}; write a decimal point") from None
+            raise DataError(f"{path}: {where.format('a non-numeric entry')}") from None
+        linenos.append(lineno)
     arr = np.asarray(rows)
     if len(arr) < 10:
         raise DataError(f"{path}: only {len(arr)} samples")
@@ -302,12 +333,20 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
         if bad.any():
             raise DataError(
                 f"{path}: column {k + 1} '{name}' has NaN or infinite value(s) "
-                f"(first at line {int(np.argmax(bad)) + 1})"
+                f"(first at line {linenos[int(np.argmax(bad))]})"
             )
     t, x_mm, v_mm, F = arr.T
-    if not (np.diff(t) > 0).all():
-        k = int(np.argmax(np.diff(t) <= 0)) + 2
-        raise DataError(f"{path}: column 1 '{MEASURED_COLUMNS[0]}' is not strictly increasing (line {k})")
+    later = t[1:] > t[:-1]  # compared, not differenced: the difference of two finite times may overflow
+    if not later.all():
+        k = int(np.argmax(~later)) + 1
+        raise DataError(f"{path}: column 1 '{MEASURED_COLUMNS[0]}' is not strictly increasing (line {linenos[k]})")
+    with np.errstate(over="ignore"):
+        time_s = t - t[0]
+    if not (np.isfinite(time_s[-1]) and (time_s[1:] > time_s[:-1]).all()):
+        raise DataError(
+            f"{path}: column 1 '{MEASURED_COLUMNS[0]}' runs from {t[0]:g} to {t[-1]:g}, which double precision "
+            "cannot measure from its first value in steps that increase"
+        )
     for k, name in ((1, "displacement [mm]"), (3, "force [N]")):
         lo, hi = MEASURED_LIMITS[name]
         peak = float(np.max(np.abs(arr[:, k])))
@@ -322,11 +361,13 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             f"{path}: column 2 '{MEASURED_COLUMNS[1]}' peaks at {peak_mm:g}, not within a factor 2 of the "
             f"{info.amplitude_mm:g} mm amplitude in the file name (wrong units?)"
         )
-    v_fd = np.gradient(x_mm, t)
-    scale = float(np.dot(v_fd, v_mm) / np.dot(v_fd, v_fd))
-    if not 0.5 < scale < 2.0:
+    with np.errstate(all="ignore"):  # time steps near the float limits: a non-finite ratio is reported below
+        v_fd = np.gradient(x_mm, t)
+        scale = float(np.dot(v_fd, v_mm) / np.dot(v_fd, v_fd))
+    if not 0.5 < scale < 2.0:  # also NaN, e.g. a displacement that never changes
+        how = f"is {scale:.3g} times" if math.isfinite(scale) else "is not proportional to"
         raise DataError(
-            f"{path}: column 3 '{MEASURED_COLUMNS[2]}' is {scale:.3g} times the derivative of column 2 "
+            f"{path}: column 3 '{MEASURED_COLUMNS[2]}' {how} the derivative of column 2 "
             "(expected about 1: mm/s for a displacement in mm)"
         )
     frame = pd.DataFrame(
@@ -337,7 +378,7 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             "frequency_Hz": info.frequency_Hz,
             "amplitude_m": info.amplitude_mm * 1e-3,
             "current_level_A": info.current_A,
-            "time_s": t - t[0],
+            "time_s": time_s,
             "displacement_m": x_mm * 1e-3,
             "velocity_m_s": v_mm * 1e-3,
             "current_cmd_A": info.current_A,
