@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -159,7 +160,12 @@ class SecondOrder(ForceDynamicsParams):
     @classmethod
     def from_tf(cls, tf: control.TransferFunction) -> SecondOrder:
         """Dominant complex pole pair (or two real poles) and static gain of ``tf``."""
-        poles = np.asarray(control.poles(tf))
+        with warnings.catch_warnings():
+            # Only the poles are used.  The numerator of a converted model may have a rounding-level leading
+            # coefficient (e.g. the continuous equivalent of an exactly second-order ARX model), over which
+            # scipy warns that the zeros "may be meaningless" while it computes the poles.
+            warnings.simplefilter("ignore", signal.BadCoefficients)
+            poles = np.asarray(control.poles(tf))
         if len(poles) < 2:
             raise ValueError("a second-order description needs at least two poles")
         pair = poles[np.argsort(np.abs(poles))][:2]
