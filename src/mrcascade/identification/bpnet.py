@@ -95,9 +95,13 @@ class MinMaxScaler:
         upper = _frozen_array(self.upper, 1, "upper")
         if lower.shape != upper.shape or lower.size == 0:
             raise ValueError(f"lower {lower.shape} and upper {upper.shape} must be equal, non-empty shapes")
-        bad = np.flatnonzero(~(np.isfinite(lower) & np.isfinite(upper) & (upper > lower)))
+        with np.errstate(over="ignore"):
+            span = upper - lower  # finite bounds whose span overflows would scale every value to 0
+        bad = np.flatnonzero(~(np.isfinite(lower) & np.isfinite(upper) & (upper > lower) & np.isfinite(span)))
         if bad.size:
-            raise ValueError(f"column {int(bad[0])}: bounds must be finite with upper > lower")
+            raise ValueError(
+                f"column {int(bad[0])}: bounds must be finite with upper > lower (and a finite span upper - lower)"
+            )
         object.__setattr__(self, "lower", lower)
         object.__setattr__(self, "upper", upper)
 
