@@ -54,6 +54,8 @@ def test_file_names_are_parsed():
     assert (info.amplitude_mm, info.frequency_Hz, info.current_A) == (25.0, 0.5, 0.75)
     with pytest.raises(DataError, match="file name does not follow"):
         parse_measured_name("damper_test_1.txt")
+    with pytest.raises(DataError, match="file name does not follow"):  # the whole stem, a final newline too
+        parse_measured_name("5mm3Hz1A\n.txt")
     with pytest.raises(DataError, match=r"outside \[0, 2\] A"):
         parse_measured_name("5mm3Hz2x5A.txt")
 

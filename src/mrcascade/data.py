@@ -238,7 +238,7 @@ class MeasuredTestInfo:
 def parse_measured_name(path: str | os.PathLike) -> MeasuredTestInfo:
     """Test conditions from a file name ``{amplitude}mm{frequency}Hz{current}A.txt`` (``x`` = decimal point)."""
     stem = Path(path).stem
-    m = MEASURED_NAME.match(stem)
+    m = MEASURED_NAME.fullmatch(stem)  # not match: its $ also matches before a final newline
     if not m:
         raise DataError(
             f"{path}: file name does not follow '{{amplitude}}mm{{frequency}}Hz{{current}}A.txt' "
