@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import settings
 
 from mrcascade.config import load_config
 from mrcascade.data import DamperData
@@ -16,6 +17,15 @@ from mrcascade.identification.features import FORWARD_INPUTS, forward_features
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"
+
+# Property tests (tests/test_properties.py) draw the same examples on every run of the same command
+# and on every machine: a failure in CI is a failure on a developer's machine.  (Hypothesis also draws
+# constants from the project's modules that are imported, so running other test files beside it
+# changes part of the examples.)  No example database: no failure is replayed from an earlier run;
+# no deadline: the machine is shared and timings vary.
+settings.register_profile("ci", derandomize=True, database=None, deadline=None, max_examples=100,
+                          print_blob=True)  # fmt: skip
+settings.load_profile("ci")
 
 
 def pytest_addoption(parser):
