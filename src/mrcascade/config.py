@@ -70,6 +70,20 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
         if not math.isfinite(value):
             raise ConfigError(f"config key {dotted(where)}: {value} is not a finite number")
     sine = config["protocol"]["sine"]
+    for key, values, decimals in (  # test ids keep this many decimals: mrcascade.protocol.sine_test_id, step_test_id
+        ("protocol.sine.frequencies_Hz", sine["frequencies_Hz"], 2),
+        ("protocol.sine.currents_A", sine["currents_A"], 2),
+        ("protocol.current_steps.speeds_m_s", config["protocol"]["current_steps"]["speeds_m_s"], 3),
+    ):
+        seen = {}
+        for v in values:
+            rounded = f"{v:.{decimals}f}"
+            if rounded in seen:
+                raise ConfigError(
+                    f"config key {key}: {seen[rounded]} and {v} give tests of one id (test ids keep {decimals} "
+                    "decimals)"
+                )
+            seen[rounded] = v
     if len(sine["frequencies_Hz"]) != len(sine["peak_speeds_m_s"]):
         raise ConfigError(
             "config key protocol.sine.peak_speeds_m_s: needs one speed per entry of protocol.sine.frequencies_Hz "

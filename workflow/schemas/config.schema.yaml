@@ -3,6 +3,11 @@ title: Configuration of the MR damper cascaded-control replication
 description: >
   Every section is closed (additionalProperties: false), so a misspelt key is
   an error rather than a silently ignored setting.  Units are in key names.
+  Durations, epochs, rates and counts have maxima far above every value of
+  config/config.yaml and .test/config.yaml: a value beyond them is a typo (an
+  extra digit, minutes for seconds) that would otherwise run for hours.  Lists
+  in which a repeated entry makes no sense (a repeated current or frequency
+  gives two tests of one id) have unique items.
 type: object
 additionalProperties: false
 required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
@@ -43,17 +48,18 @@ $defs:
     type: object
     additionalProperties: false
     properties:
-      max_epochs: {type: integer, minimum: 0}
+      max_epochs: {type: integer, minimum: 0, maximum: 10000}
       min_grad: {type: number, minimum: 0}
       mu0: {type: number, exclusiveMinimum: 0}
       mu_dec: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       mu_inc: {type: number, exclusiveMinimum: 1}
       mu_max: {type: number, exclusiveMinimum: 0}
-      max_fail: {type: integer, minimum: 1}
+      max_fail: {type: integer, minimum: 1, maximum: 1000000000}  # 1000000 (above max_epochs): never stops early
       goal: {type: number, minimum: 0}
   currents:
     type: array
     minItems: 1
+    uniqueItems: true
     items: {$ref: "#/$defs/current"}
 
 properties:
@@ -132,8 +138,8 @@ properties:
         uniqueItems: true
         items: {enum: [alpha_a, alpha_b, c0_a, c0_b, c1_a, c1_b, k0, k1, f0, gamma, beta, A, n, i_sat]}
       bound_factor: {type: number, exclusiveMinimum: 1}
-      max_duration_s: {$ref: "#/$defs/positive"}
-      max_nfev: {type: integer, minimum: 1}
+      max_duration_s: {type: number, exclusiveMinimum: 0, maximum: 3600}
+      max_nfev: {type: integer, minimum: 1, maximum: 10000}
       tolerance: {type: number, exclusiveMinimum: 0, maximum: 0.1}
       starts: {type: array, minItems: 1, items: {$ref: "#/$defs/damper_overrides"}}
 
@@ -147,7 +153,7 @@ properties:
         additionalProperties: false
         required: [frequencies_Hz, peak_speeds_m_s, amplitude_mm, currents_A, cycles, ramp_cycles]
         properties:
-          frequencies_Hz: {type: array, minItems: 1, items: {$ref: "#/$defs/frequency"}}
+          frequencies_Hz: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/frequency"}}
           peak_speeds_m_s: {type: array, minItems: 1, items: {type: number, exclusiveMinimum: 0, maximum: 2}}
           amplitude_mm: {oneOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, maximum: 100}]}
           currents_A: {$ref: "#/$defs/currents"}
@@ -158,19 +164,23 @@ properties:
         additionalProperties: false
         required: [speeds_m_s, amplitude_mm, reversal_s, duration_s, levels_A, hold_s]
         properties:
-          speeds_m_s: {type: array, items: {type: number, exclusiveMinimum: 0, maximum: 2}}
+          speeds_m_s:
+            type: array
+            minItems: 1
+            uniqueItems: true
+            items: {type: number, exclusiveMinimum: 0, maximum: 2}
           amplitude_mm: {type: number, exclusiveMinimum: 0, maximum: 100}
           reversal_s: {type: number, exclusiveMinimum: 0, maximum: 1}
-          duration_s: {$ref: "#/$defs/positive"}
+          duration_s: {type: number, exclusiveMinimum: 0, maximum: 600}
           levels_A: {$ref: "#/$defs/currents"}
-          hold_s: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/positive"}}
+          hold_s: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0, maximum: 10}}
       heating:
         type: object
         additionalProperties: false
         required: [current_A, duration_s, frequency_Hz, peak_speed_m_s]
         properties:
           current_A: {$ref: "#/$defs/current"}
-          duration_s: {$ref: "#/$defs/positive"}
+          duration_s: {type: number, exclusiveMinimum: 0, maximum: 3600}
           frequency_Hz: {$ref: "#/$defs/frequency"}
           peak_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
       conditions:
@@ -262,7 +272,7 @@ properties:
           seed: {type: integer, minimum: 0}
           profile_seed: {type: integer, minimum: 0}
           levels_A: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/current"}}
-          hold_s: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/positive"}}
+          hold_s: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0, maximum: 10}}
           one_step: {$ref: "#/$defs/lm_settings"}
           free_run: {$ref: "#/$defs/lm_settings"}
       measured:
@@ -301,11 +311,11 @@ properties:
         additionalProperties: false
         required: [rates_Hz, reference_amplitude_N, reference_frequency_Hz, duration_s, settle_s]
         properties:
-          rates_Hz: {type: array, minItems: 1, items: {type: number, minimum: 100, maximum: 1000000}}
+          rates_Hz: {type: array, minItems: 1, uniqueItems: true, items: {type: number, minimum: 100, maximum: 1000000}}
           reference_amplitude_N: {$ref: "#/$defs/positive"}
           reference_frequency_Hz: {$ref: "#/$defs/frequency"}
           duration_s: {type: number, exclusiveMinimum: 0, maximum: 100}
-          settle_s: {$ref: "#/$defs/nonnegative"}
+          settle_s: {type: number, minimum: 0, maximum: 100}
 
   simulation:
     type: object
@@ -327,7 +337,7 @@ properties:
         properties:
           peak_speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
           max_stroke_m: {type: number, exclusiveMinimum: 0, maximum: 0.5}
-          leads_ms: {type: array, minItems: 1, items: {type: number, minimum: 0, maximum: 1000}}
+          leads_ms: {type: array, minItems: 1, uniqueItems: true, items: {type: number, minimum: 0, maximum: 1000}}
       references:
         type: object
         minProperties: 1
@@ -341,7 +351,7 @@ properties:
             offset_N: {type: number}
             frequencies_Hz: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/frequency"}}
             duration_s: {type: number, exclusiveMinimum: 0, maximum: 100}
-            settle_s: {$ref: "#/$defs/nonnegative"}
+            settle_s: {type: number, minimum: 0, maximum: 100}
           additionalProperties: false
           if: {properties: {kind: {const: sine}}}
           then: {required: [frequency_Hz]}
@@ -351,10 +361,10 @@ properties:
         additionalProperties: false
         required: [frequencies_Hz, amplitude_N, cycles, settle_cycles]
         properties:
-          frequencies_Hz: {type: array, minItems: 1, items: {$ref: "#/$defs/frequency"}}
+          frequencies_Hz: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/frequency"}}
           amplitude_N: {$ref: "#/$defs/positive"}
           cycles: {type: number, exclusiveMinimum: 0, maximum: 100}
-          settle_cycles: {$ref: "#/$defs/nonnegative"}
+          settle_cycles: {type: number, minimum: 0, maximum: 100}
 
   seat:
     type: object
@@ -415,10 +425,10 @@ properties:
           properties:
             kind: {enum: [sine, iso8608, bumps]}
             duration_s: {type: number, exclusiveMinimum: 0, maximum: 600}
-            settle_s: {$ref: "#/$defs/nonnegative"}
+            settle_s: {type: number, minimum: 0, maximum: 600}
             frequency_Hz: {$ref: "#/$defs/frequency"}
             amplitude_m: {type: number, exclusiveMinimum: 0, maximum: 0.5}
-            ramp_s: {$ref: "#/$defs/nonnegative"}
+            ramp_s: {type: number, minimum: 0, maximum: 600}
             speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 60}
             gd_n0_m3: {type: number, exclusiveMinimum: 0, maximum: 0.1}
             speed_km_h: {type: number, exclusiveMinimum: 0, maximum: 200}
@@ -427,7 +437,7 @@ properties:
             spacing_m: {$ref: "#/$defs/positive"}
             start_m: {$ref: "#/$defs/nonnegative"}
           additionalProperties: false
-      table_roads: {type: array, minItems: 1, items: {type: string}}
+      table_roads: {type: array, minItems: 1, uniqueItems: true, items: {type: string}}
       comfort_claim_road: {type: string}
       fig16_road: {type: string}
       fig17_road: {type: string}
