@@ -19,7 +19,10 @@
 
 from snakemake.utils import min_version
 
+from mrcascade.workflow_support import check_config_file
+
 min_version("9.0")
+check_config_file("config/config.yaml")  # Snakemake's message for a broken or empty file names neither
 
 
 configfile: "config/config.yaml"

@@ -175,11 +175,41 @@ def _numbers(node, path=()):
         yield path, node
 
 
+def read_config_file(path: str | os.PathLike) -> dict:
+    """The keys of one YAML config file.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, and the line and column of a YAML syntax error, when the file is not
+        UTF-8 text, not valid YAML, empty, or holds something other than keys at its top level.
+    """
+    path = Path(path)
+    try:
+        config = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{path}: not a UTF-8 text file (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from None
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        context = f" ({err.context}, line {err.context_mark.line + 1})" if err.context and err.context_mark else ""
+        raise ConfigError(f"{path}: not valid YAML{where}: {err.problem}{context}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from None
+    if config is None:
+        raise ConfigError(f"{path}: empty config file (no keys)")
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: a config file holds keys at its top level, this one a {type(config).__name__}")
+    return config
+
+
 def load_config(path: str | os.PathLike, *overrides: str | os.PathLike) -> dict:
     """Read a YAML config, deep-merge override files over it (as Snakemake does), validate."""
-    config = yaml.safe_load(Path(path).read_text())
+    config = read_config_file(path)
     for o in overrides:
-        config = deep_merge(config, yaml.safe_load(Path(o).read_text()) or {})
+        config = deep_merge(config, read_config_file(o))
     return validate_config(config)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError
+from .config import ConfigError, read_config_file
 from .data import DataError, decimation_factor, read_measured_file
 
 
@@ -39,6 +39,16 @@ def check_measured_dir(directory: str | os.PathLike, pattern: str, sample_time_s
                 raise DataError(f"{f}: column 1 'time [s]' steps by {dt:g} s, which does not divide "
                                 f"identification.measured.sample_time_s = {sample_time_s:g} s")  # fmt: skip
     return [str(f) for f in files]
+
+
+def check_config_file(path: str | os.PathLike) -> None:
+    """Stop the workflow, naming the file and the line, when the config file at ``path`` is not valid
+    YAML or is empty.  The Snakefile calls it before its ``configfile:`` directive, as Snakemake's own
+    message for such a file names neither.  A missing file is left to Snakemake (it may be replaced by
+    ``--configfile``)."""
+    if Path(path).exists():
+        with stop_on_input_error():
+            read_config_file(path)
 
 
 @contextlib.contextmanager
