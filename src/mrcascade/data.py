@@ -159,7 +159,10 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
 def decimation_factor(dt_s: float, sample_time_s: float) -> int | None:
     """The n for which keeping every n-th sample of a series sampled every ``dt_s`` [s] gives
     ``sample_time_s`` [s]; None when ``dt_s`` does not divide it (relative tolerance 1e-6)."""
-    n = round(sample_time_s / dt_s)
+    ratio = float(sample_time_s) / float(dt_s)
+    if not math.isfinite(ratio):  # a time step near zero
+        return None
+    n = round(ratio)
     return n if n >= 1 and abs(n * dt_s - sample_time_s) <= 1e-6 * sample_time_s else None
 
 
