@@ -399,15 +399,52 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> DamperData:
-    """Read every measured file matching ``pattern`` in ``directory`` (sorted by name)."""
+def measured_files(
+    directory: str | os.PathLike, pattern: str = "*.txt", *, folder_key: str = "", pattern_key: str = ""
+) -> list[Path]:
+    """The files of ``directory`` matching ``pattern``, sorted by name, every one inside the folder.
+
+    The pattern may not leave the folder (no ``..`` part, not absolute), and a matched file may not be a
+    symbolic link to a file outside the folder or to nothing: the data of a folder are its own files, and
+    a run reads the same data as long as the folder is unchanged.  ``folder_key`` and ``pattern_key``, the
+    config keys of the folder and the pattern, are named in the messages.
+
+    Raises
+    ------
+    DataError
+        Naming the folder (or the file) for a missing folder, a pattern that leaves it, no match, and a
+        link out of the folder or to nothing.
+    """
+    folder_hint = f" (config key {folder_key})" if folder_key else ""
+    pattern_hint = f" (config key {pattern_key})" if pattern_key else ""
     directory = Path(directory)
     if not directory.is_dir():
-        raise DataError(f"{directory}: measured-data folder does not exist")
+        raise DataError(f"{directory}: measured-data folder does not exist{folder_hint}")
+    if Path(pattern).is_absolute() or ".." in Path(pattern).parts:
+        raise DataError(
+            f"{directory}: file pattern {pattern!r} leaves the folder{pattern_hint}: a pattern names files "
+            "inside the folder (no '..', not an absolute path)"
+        )
     files = sorted(directory.glob(pattern))
     if not files:
-        raise DataError(f"{directory}: no files matching '{pattern}'")
-    return read_measured_files(files, str(directory))
+        raise DataError(f"{directory}: no files matching '{pattern}'{pattern_hint}")
+    inside = directory.resolve()
+    for f in files:
+        try:
+            real = f.resolve(strict=True)
+        except (OSError, RuntimeError):  # a dangling link, or a loop of links
+            raise DataError(f"{f}: a symbolic link to {os.readlink(f)}, which does not exist") from None
+        if not real.is_relative_to(inside):
+            raise DataError(
+                f"{f}: a symbolic link to {real}, outside the measured-data folder {directory}{folder_hint}; "
+                "copy the file into the folder"
+            )
+    return files
+
+
+def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> DamperData:
+    """Read every measured file matching ``pattern`` in ``directory`` (sorted by name, see :func:`measured_files`)."""
+    return read_measured_files(measured_files(directory, pattern), str(directory))
 
 
 def read_measured_files(files, source: str = "measured files") -> DamperData:

@@ -10,27 +10,27 @@ from pathlib import Path
 
 import numpy as np
 
-from .config import ConfigError, read_config_file
-from .data import DataError, decimation_factor, read_measured_file
+from .config import ConfigError, read_config_file, validate_config
+from .data import DataError, decimation_factor, measured_files, read_measured_file
 
 
-def check_measured_dir(directory: str | os.PathLike, pattern: str, sample_time_s: float | None = None) -> list[str]:
+def check_measured_dir(
+    directory: str | os.PathLike, pattern: str, sample_time_s: float | None = None, key: str = "measured.*_dir"
+) -> list[str]:
     """Validate every measured file of ``directory`` matching ``pattern``; return their paths.
 
     With ``sample_time_s`` [s] (``identification.measured.sample_time_s``) each file's sample time
-    must also divide it, as the measured-damper networks keep every n-th sample.
+    must also divide it, as the measured-damper networks keep every n-th sample.  ``key`` is the
+    config key of the folder, named in the messages.
 
     Raises
     ------
     DataError
-        If the folder is missing or empty, or a file is malformed (the message names the file).
+        If the folder is missing, the pattern leaves it or matches nothing, a matched file is a link
+        out of the folder or to nothing (:func:`mrcascade.data.measured_files`), or a file is
+        malformed (the message names the file).
     """
-    directory = Path(directory)
-    if not directory.is_dir():
-        raise DataError(f"{directory}: measured-data folder does not exist (config key measured.*_dir)")
-    files = sorted(directory.glob(pattern))
-    if not files:
-        raise DataError(f"{directory}: no files matching '{pattern}' (config key measured.pattern)")
+    files = measured_files(directory, pattern, folder_key=key, pattern_key="measured.pattern")
     for f in files:
         data = read_measured_file(f)
         if sample_time_s is not None:
@@ -49,6 +49,24 @@ def check_config_file(path: str | os.PathLike) -> None:
     if Path(path).exists():
         with stop_on_input_error():
             read_config_file(path)
+
+
+def check_inputs(config: dict, schema_path: str | os.PathLike) -> tuple[list[str], list[str]]:
+    """What the workflow checks while it loads, before any job: the configuration (schema and
+    cross-field rules) and both measured-data folders.  Returns the calibration and validation files.
+
+    Raises
+    ------
+    snakemake.exceptions.WorkflowError
+        ``invalid input, nothing was run: `` and the :class:`ConfigError` or :class:`DataError`.
+    """
+    with stop_on_input_error():
+        validate_config(config, schema_path)
+        measured, dt = config["measured"], config["identification"]["measured"]["sample_time_s"]
+        return tuple(
+            check_measured_dir(measured[key], measured["pattern"], dt, key=f"measured.{key}")
+            for key in ("calibration_dir", "validation_dir")
+        )
 
 
 @contextlib.contextmanager

@@ -5,16 +5,11 @@ import csv
 from pathlib import Path
 
 from mrcascade.claims import read_claims_spec, referenced_tables
-from mrcascade.config import validate_config
-from mrcascade.workflow_support import check_measured_dir, stop_on_input_error
+from mrcascade.workflow_support import check_inputs
 
-with stop_on_input_error():
-    validate_config(config, Path(workflow.current_basedir).parent / "schemas" / "config.schema.yaml")
-    _MEASURED_DT = config["identification"]["measured"]["sample_time_s"]
-    CALIBRATION_FILES = check_measured_dir(config["measured"]["calibration_dir"], config["measured"]["pattern"],
-                                           _MEASURED_DT)
-    VALIDATION_FILES = check_measured_dir(config["measured"]["validation_dir"], config["measured"]["pattern"],
-                                          _MEASURED_DT)
+CALIBRATION_FILES, VALIDATION_FILES = check_inputs(
+    config, Path(workflow.current_basedir).parent / "schemas" / "config.schema.yaml"
+)
 
 CONDITIONS = config["protocol"]["conditions"]
 DATASETS = CONDITIONS + ["heating"]
