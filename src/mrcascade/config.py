@@ -38,9 +38,37 @@ def load_schema(schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
 
 
 @functools.lru_cache(maxsize=8)
-def _validator(schema_path: str, mtime_ns: int) -> jsonschema.Draft202012Validator:
-    """The validator of a schema file, parsed once per version of the file (parsing takes 40 ms)."""
-    return jsonschema.Draft202012Validator(load_schema(schema_path))
+def _validator(schema_path: str, mtime_ns: int, section: str | None = None) -> jsonschema.Draft202012Validator:
+    """The validator of a schema file, or of its top-level section ``section``; parsed once per version of
+    the file (parsing takes 40 ms)."""
+    schema = load_schema(schema_path)
+    if section is not None:
+        schema = {"$defs": schema.get("$defs", {}), **schema["properties"][section]}
+    return jsonschema.Draft202012Validator(schema)
+
+
+def schema_problem(instance, schema_path: str | os.PathLike = SCHEMA_PATH, section: str | None = None) -> str | None:
+    """The first problem of ``instance`` against the schema (or the schema of its top-level ``section``,
+    e.g. ``"testbed"``), as ``"dotted.key: what is wrong"``, or None; a NaN or infinite number is a problem,
+    whatever the schema's bounds."""
+    path = Path(schema_path).resolve()
+    validator = _validator(str(path), path.stat().st_mtime_ns, section)
+    prefix = () if section is None else (section,)
+    errors = sorted(
+        validator.iter_errors(instance), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path)))
+    )
+    if errors:
+        e = errors[0]
+        if e.validator == "additionalProperties":
+            known = set(e.schema.get("properties", {}))
+            unknown = sorted(set(e.instance) - known, key=str)  # YAML keys may be numbers, booleans or null
+            where = dotted([*prefix, *e.absolute_path, *map(str, unknown[:1])])
+            return f"{where}: unknown key (allowed here: {', '.join(sorted(known))})"
+        return f"{dotted([*prefix, *e.absolute_path])}: {e.message}"
+    for where, value in _numbers(instance, prefix):  # YAML's .nan and .inf pass every minimum and maximum
+        if not math.isfinite(value):
+            return f"{dotted(where)}: {value} is not a finite number"
+    return None
 
 
 def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
@@ -51,24 +79,9 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     ConfigError
         Naming the offending key (dotted path) and what is wrong with it.
     """
-    path = Path(schema_path).resolve()
-    validator = _validator(str(path), path.stat().st_mtime_ns)
-    errors = sorted(
-        validator.iter_errors(config), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path)))
-    )
-    if errors:
-        e = errors[0]
-        if e.validator == "additionalProperties":
-            known = set(e.schema.get("properties", {}))
-            unknown = sorted(set(e.instance) - known, key=str)  # YAML keys may be numbers, booleans or null
-            where = dotted([*e.absolute_path, str(unknown[0])]) if unknown else dotted(e.absolute_path)
-            raise ConfigError(f"config key {where}: unknown key (allowed here: {', '.join(sorted(known))})")
-        if e.validator == "required":
-            raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
-        raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
-    for where, value in _numbers(config):  # YAML's .nan and .inf pass every minimum and maximum of the schema
-        if not math.isfinite(value):
-            raise ConfigError(f"config key {dotted(where)}: {value} is not a finite number")
+    problem = schema_problem(config, schema_path)
+    if problem is not None:
+        raise ConfigError(f"config key {problem}")
     sine = config["protocol"]["sine"]
     for key, values, decimals in (  # test ids keep this many decimals: mrcascade.protocol.sine_test_id, step_test_id
         ("protocol.sine.frequencies_Hz", sine["frequencies_Hz"], 2),

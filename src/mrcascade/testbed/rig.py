@@ -15,6 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
+from ..config import schema_problem
 from ..data import DamperData, atomic_write, conform
 from ..signals import Excitation
 from . import kernel
@@ -100,12 +101,26 @@ class Testbed:
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> Testbed:
+        """Read a testbed written by :meth:`save`.
+
+        Raises
+        ------
+        ValueError
+            Naming the file, and the key where there is one, when the file is not JSON, has no
+            ``testbed``, or its parameters miss one, have an unknown one or one outside the range the
+            config schema allows for the same key of ``testbed`` (NaN and infinity included).
+        """
         path = Path(path)
         try:
-            payload = json.loads(path.read_text())
-            return cls.from_dict(payload["testbed"])
-        except (OSError, ValueError, KeyError, TypeError) as exc:
+            payload = json.loads(path.read_bytes())
+        except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
             raise ValueError(f"{path}: not a testbed file ({exc})") from exc
+        if not isinstance(payload, dict) or "testbed" not in payload:
+            raise ValueError(f"{path}: not a testbed file (no key testbed)")
+        problem = schema_problem(payload["testbed"], section="testbed")
+        if problem is not None:
+            raise ValueError(f"{path}: key {problem}")
+        return cls.from_dict(payload["testbed"])
 
     # ------------------------------------------------------------------ kernel interface
     def kernel_vector(self) -> np.ndarray:
