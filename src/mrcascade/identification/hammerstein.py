@@ -9,6 +9,7 @@ and the composed output are returned, so the effect of G(s) is visible.
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -85,17 +86,34 @@ def save_linear_block(block: SecondOrder, path: str | os.PathLike, metadata: dic
 
 
 def load_linear_block(path: str | os.PathLike) -> SecondOrder:
-    """Read a linear block written by :func:`save_linear_block`."""
+    """Read a linear block written by :func:`save_linear_block`.
+
+    Raises
+    ------
+    ValueError
+        Naming the file, and the key where there is one, when the file is not JSON, lacks a key of
+        the block, or holds a coefficient that is not a finite positive number (a stable lag with a
+        positive gain).
+    """
     try:
-        doc = json.loads(Path(path).read_text())
-        block = doc["linear_block"]
-        out = SecondOrder(float(block["natural_frequency_rad_s"]), float(block["damping_ratio"]),
-                          float(block["dc_gain"]))  # fmt: skip
-    except (OSError, ValueError, KeyError, TypeError) as exc:
+        doc = json.loads(Path(path).read_bytes())
+    except (OSError, ValueError) as exc:  # JSONDecodeError and UnicodeDecodeError are ValueErrors
         raise ValueError(f"{path}: not a linear-block file ({exc})") from exc
-    if not (out.natural_frequency_rad_s > 0 and out.damping_ratio > 0 and np.isfinite(out.dc_gain)):
-        raise ValueError(f"{path}: linear block {out} is not a stable second-order lag")
-    return out
+    block = doc.get("linear_block") if isinstance(doc, dict) else None
+    if not isinstance(block, dict):
+        raise ValueError(f"{path}: not a linear-block file (no key linear_block)")
+    values = {}
+    for key in ("natural_frequency_rad_s", "damping_ratio", "dc_gain"):
+        if key not in block:
+            raise ValueError(f"{path}: not a linear-block file (key linear_block.{key} missing)")
+        value = block[key]
+        if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < math.inf:
+            raise ValueError(
+                f"{path}: key linear_block.{key}: {value!r} is not a finite positive number (the linear block "
+                "is a stable second-order lag with a positive gain)"
+            )
+        values[key] = float(value)
+    return SecondOrder(**values)
 
 
 def peak_speed_tests(frame: pd.DataFrame, peak_speed_m_s: float, rtol: float = 0.03) -> pd.DataFrame:
