@@ -371,15 +371,17 @@ class BPNetwork:
         Raises
         ------
         ValueError
-            If the sidecar is unreadable, the weights' SHA-256 differs from the
-            sidecar's, an array's shape or a scaler bound disagrees with the
-            sidecar, or the inputs are not ``inputs``; the message names the offending file.
+            If the sidecar is unreadable or lacks a key, the weights' SHA-256 differs from the
+            sidecar's, an array's shape or a scaler bound disagrees with the sidecar, a weight is
+            NaN or infinite, or the inputs are not ``inputs``; the message names the offending file.
+        FileNotFoundError
+            If the sidecar or the weights are missing (the message names the file).
         """
         path = Path(path)
         side = path.with_suffix(".json")
         try:
-            meta = json.loads(side.read_text())
-        except json.JSONDecodeError as err:
+            meta = json.loads(side.read_bytes())
+        except ValueError as err:  # JSONDecodeError, and UnicodeDecodeError for bytes that are not text
             raise ValueError(f"{side}: not valid JSON ({err})") from err
         if not isinstance(meta, dict) or meta.get("format") != FORMAT:
             raise ValueError(f"{side}: not a {FORMAT} sidecar")
@@ -396,14 +398,23 @@ class BPNetwork:
             raise ValueError(f"{path}: unreadable weights ({err})") from err
         if sorted(arrays) != sorted(_NPZ_KEYS):
             raise ValueError(f"{path}: arrays {sorted(arrays)}, expected {sorted(_NPZ_KEYS)}")
+        missing = [k for k in ("n_inputs", "n_hidden", "input_names", "output_name", "input_scaler", "output_scaler")
+                   if k not in meta]  # fmt: skip
+        if missing:
+            raise ValueError(f"{side}: malformed sidecar (key {missing[0]} missing)")
         try:
             m, q = int(meta["n_inputs"]), int(meta["n_hidden"])
             names = tuple(meta["input_names"])
             output_name = str(meta["output_name"])
-            in_scaler = MinMaxScaler.from_dict(meta["input_scaler"])
-            out_scaler = MinMaxScaler.from_dict(meta["output_scaler"])
-        except (KeyError, TypeError, ValueError) as err:
+        except (TypeError, ValueError) as err:
             raise ValueError(f"{side}: malformed sidecar ({err!r})") from err
+        scalers = {}
+        for key in ("input_scaler", "output_scaler"):
+            try:
+                scalers[key] = MinMaxScaler.from_dict(meta[key])
+            except (KeyError, TypeError, ValueError) as err:
+                raise ValueError(f"{side}: key {key}: not a scaler ({err!r})") from err
+        in_scaler, out_scaler = scalers["input_scaler"], scalers["output_scaler"]
         expected = {
             "W1": (q, m), "b1": (q,), "w2": (q,), "b2": (),
             "input_lower": (m,), "input_upper": (m,), "output_lower": (1,), "output_upper": (1,),
@@ -422,6 +433,9 @@ class BPNetwork:
         ):  # fmt: skip
             if not np.array_equal(arrays[key], getattr(scaler, bound)):
                 raise ValueError(f"{side}: scaler bound {key} differs from the one in {path.name}")
+        for key in ("W1", "b1", "w2", "b2"):
+            if not np.isfinite(arrays[key]).all():
+                raise ValueError(f"{path}: weights {key} hold NaN or infinite values (a diverged training?)")
         if inputs is not None and names != tuple(inputs):
             raise ValueError(f"{side}: a network of the inputs {list(names)}, expected {list(inputs)} "
                              f"(another network's files?)")  # fmt: skip
