@@ -202,17 +202,19 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def write_parquet(data: DamperData, path: str | os.PathLike) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file, then rename)."""
+    """Write ``data`` to ``path`` atomically (temporary file, then rename), with a CRC of every page
+    (:func:`read_parquet` checks them: a garbled page is an error, not other numbers)."""
     with atomic_write(path) as tmp:
-        data.frame.to_parquet(tmp, index=False)
+        data.frame.to_parquet(tmp, index=False, write_page_checksum=True)
     return Path(path)
 
 
 def read_parquet(path: str | os.PathLike) -> DamperData:
-    """Read and validate a data set written by :func:`write_parquet`."""
+    """Read and validate a data set written by :func:`write_parquet` (page checksums verified where the
+    file has them)."""
     path = Path(path)
     try:
-        frame = pd.read_parquet(path)
+        frame = pd.read_parquet(path, page_checksum_verification=True)
     except Exception as exc:  # pyarrow raises several types for a damaged file
         raise DataError(f"{path}: not a readable Parquet file ({exc})") from exc
     return DamperData(frame, str(path))
