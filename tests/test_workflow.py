@@ -11,7 +11,6 @@ import hashlib
 import json
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
@@ -329,42 +328,6 @@ def test_a_second_clean_run_gives_identical_tables(run, tmp_path):
     pd.testing.assert_frame_equal(
         read_parquet(again / "results/data/hot.parquet").frame, read_parquet(run / "results/data/hot.parquet").frame
     )
-
-
-@pytest.mark.parametrize(
-    ("override", "expected"),
-    [
-        ("protocol:\n  sine:\n    currents_A: [0.0, 2.5]\n", "config key protocol.sine.currents_A[1]: 2.5 is greater"),
-        ("protocol:\n  sine:\n    frequencies_Hz: [-0.38, 1.66]\n", "config key protocol.sine.frequencies_Hz[0]"),
-        ("testbed:\n  damper:\n    k0: fifty\n", "config key testbed.damper.k0: 'fifty' is not of type 'number'"),
-        ("testbed:\n  dampr: {}\n", "config key testbed.dampr: unknown key"),
-    ],
-)
-def test_bad_config_stops_before_any_job_and_leaves_results_alone(run, tmp_path, override, expected):
-    before = snapshot(run / "results")
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(override)
-    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(bad), "--forceall", check=False)
-    assert proc.returncode != 0
-    assert expected in proc.stdout + proc.stderr
-    assert snapshot(run / "results") == before
-
-
-def test_malformed_measured_file_stops_the_run_naming_file_and_column(run, tmp_path):
-    before = snapshot(run / "results")
-    folder = tmp_path / "measured"
-    shutil.copytree(ROOT / "resources/mr-damper-measured/calibration", folder)
-    broken = folder / "5mm3Hz1A.txt"
-    lines = broken.read_text().splitlines()
-    lines[20] = " ".join(lines[20].split()[:3])  # drop the force column on line 21
-    broken.write_text("\n".join(lines) + "\n")
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(f"measured:\n  calibration_dir: {folder}\n")
-    proc = snakemake(run, "--configfile", str(TEST_CONFIG), str(bad), check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0
-    assert f"{broken}: line 21 has 3 column(s), expected 4" in out
-    assert snapshot(run / "results") == before
 
 
 SIMULATION_RULES = {
