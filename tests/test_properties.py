@@ -83,6 +83,7 @@ def scratch(tmp_path_factory):
 @example(blob=b"".join(GOOD_LINES))  # the unspoilt file: valid data
 @example(blob=b"\xef\xbb\xbf" + b"".join(GOOD_LINES).replace(b"\n", b"\r\n"))  # BOM and CRLF: the same data
 @example(blob=b"\x80")  # not UTF-8: was a UnicodeDecodeError
+@example(blob=b"".join(GOOD_LINES).replace(b"-3.87", b"{-3.87", 1))  # a brace in an entry: was a str.format error
 @example(blob=_with_times(np.r_[-1.7e308, np.arange(1, 399) * 1e-3, 1.7e308]))  # a span beyond the float range
 @example(blob=_with_times(np.arange(400) * 1e-320))  # subnormal time steps: a velocity of infinite mm/s
 def test_any_bytes_give_valid_data_or_a_data_error_naming_the_file(scratch, blob):

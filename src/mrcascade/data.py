@@ -325,10 +325,11 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             rows.append([float(v) for v in parts])
         except ValueError:
             k = next(k for k, v in enumerate(parts) if not _is_number(v))
-            where = f"line {lineno} has {{}} {parts[k]!r} in column {k + 1} '{MEASURED_COLUMNS[k]}'"
-            if _is_number(parts[k].replace(",", ".")):
-                raise DataError(f"{path}: {where.format('a decimal comma')}; write a decimal point") from None
-            raise DataError(f"{path}: {where.format('a non-numeric entry')}") from None
+            comma = _is_number(parts[k].replace(",", "."))
+            raise DataError(
+                f"{path}: line {lineno} has {'a decimal comma' if comma else 'a non-numeric entry'} {parts[k]!r} "
+                f"in column {k + 1} '{MEASURED_COLUMNS[k]}'" + ("; write a decimal point" if comma else "")
+            ) from None
         linenos.append(lineno)
     arr = np.asarray(rows)
     if len(arr) < 10:
