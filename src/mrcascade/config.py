@@ -9,6 +9,7 @@ than the maximum of 2``.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 from pathlib import Path
@@ -36,6 +37,40 @@ def load_schema(schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
     return yaml.safe_load(Path(schema_path).read_text())
 
 
+@functools.lru_cache(maxsize=8)
+def _validator(schema_path: str, mtime_ns: int, section: str | None = None) -> jsonschema.Draft202012Validator:
+    """The validator of a schema file, or of its top-level section ``section``; parsed once per version of
+    the file (parsing takes 40 ms)."""
+    schema = load_schema(schema_path)
+    if section is not None:
+        schema = {"$defs": schema.get("$defs", {}), **schema["properties"][section]}
+    return jsonschema.Draft202012Validator(schema)
+
+
+def schema_problem(instance, schema_path: str | os.PathLike = SCHEMA_PATH, section: str | None = None) -> str | None:
+    """The first problem of ``instance`` against the schema (or the schema of its top-level ``section``,
+    e.g. ``"testbed"``), as ``"dotted.key: what is wrong"``, or None; a NaN or infinite number is a problem,
+    whatever the schema's bounds."""
+    path = Path(schema_path).resolve()
+    validator = _validator(str(path), path.stat().st_mtime_ns, section)
+    prefix = () if section is None else (section,)
+    errors = sorted(
+        validator.iter_errors(instance), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path)))
+    )
+    if errors:
+        e = errors[0]
+        if e.validator == "additionalProperties":
+            known = set(e.schema.get("properties", {}))
+            unknown = sorted(set(e.instance) - known, key=str)  # YAML keys may be numbers, booleans or null
+            where = dotted([*prefix, *e.absolute_path, *map(str, unknown[:1])])
+            return f"{where}: unknown key (allowed here: {', '.join(sorted(known))})"
+        return f"{dotted([*prefix, *e.absolute_path])}: {e.message}"
+    for where, value in _numbers(instance, prefix):  # YAML's .nan and .inf pass every minimum and maximum
+        if not math.isfinite(value):
+            return f"{dotted(where)}: {value} is not a finite number"
+    return None
+
+
 def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
     """Validate ``config`` against the schema and cross-field rules; return it unchanged.
 
@@ -44,25 +79,24 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
     ConfigError
         Naming the offending key (dotted path) and what is wrong with it.
     """
-    schema = load_schema(schema_path)
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(
-        validator.iter_errors(config), key=lambda e: (len(e.absolute_path), list(map(str, e.absolute_path)))
-    )
-    if errors:
-        e = errors[0]
-        if e.validator == "additionalProperties":
-            known = set(e.schema.get("properties", {}))
-            unknown = sorted(set(e.instance) - known)
-            where = dotted([*e.absolute_path, unknown[0]]) if unknown else dotted(e.absolute_path)
-            raise ConfigError(f"config key {where}: unknown key (allowed here: {', '.join(sorted(known))})")
-        if e.validator == "required":
-            raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
-        raise ConfigError(f"config key {dotted(e.absolute_path)}: {e.message}")
-    for where, value in _numbers(config):  # YAML's .nan and .inf pass every minimum and maximum of the schema
-        if not math.isfinite(value):
-            raise ConfigError(f"config key {dotted(where)}: {value} is not a finite number")
+    problem = schema_problem(config, schema_path)
+    if problem is not None:
+        raise ConfigError(f"config key {problem}")
     sine = config["protocol"]["sine"]
+    for key, values, decimals in (  # test ids keep this many decimals: mrcascade.protocol.sine_test_id, step_test_id
+        ("protocol.sine.frequencies_Hz", sine["frequencies_Hz"], 2),
+        ("protocol.sine.currents_A", sine["currents_A"], 2),
+        ("protocol.current_steps.speeds_m_s", config["protocol"]["current_steps"]["speeds_m_s"], 3),
+    ):
+        seen = {}
+        for v in values:
+            rounded = f"{v:.{decimals}f}"
+            if rounded in seen:
+                raise ConfigError(
+                    f"config key {key}: {seen[rounded]} and {v} give tests of one id (test ids keep {decimals} "
+                    "decimals)"
+                )
+            seen[rounded] = v
     if len(sine["frequencies_Hz"]) != len(sine["peak_speeds_m_s"]):
         raise ConfigError(
             "config key protocol.sine.peak_speeds_m_s: needs one speed per entry of protocol.sine.frequencies_Hz "
@@ -164,11 +198,41 @@ def _numbers(node, path=()):
         yield path, node
 
 
+def read_config_file(path: str | os.PathLike) -> dict:
+    """The keys of one YAML config file.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file, and the line and column of a YAML syntax error, when the file is not
+        UTF-8 text, not valid YAML, empty, or holds something other than keys at its top level.
+    """
+    path = Path(path)
+    try:
+        config = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError as err:
+        raise ConfigError(
+            f"{path}: not a UTF-8 text file (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from None
+    except yaml.MarkedYAMLError as err:
+        mark = err.problem_mark or err.context_mark
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        context = f" ({err.context}, line {err.context_mark.line + 1})" if err.context and err.context_mark else ""
+        raise ConfigError(f"{path}: not valid YAML{where}: {err.problem}{context}") from None
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML ({err})") from None
+    if config is None:
+        raise ConfigError(f"{path}: empty config file (no keys)")
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: a config file holds keys at its top level, this one a {type(config).__name__}")
+    return config
+
+
 def load_config(path: str | os.PathLike, *overrides: str | os.PathLike) -> dict:
     """Read a YAML config, deep-merge override files over it (as Snakemake does), validate."""
-    config = yaml.safe_load(Path(path).read_text())
+    config = read_config_file(path)
     for o in overrides:
-        config = deep_merge(config, yaml.safe_load(Path(o).read_text()) or {})
+        config = deep_merge(config, read_config_file(o))
     return validate_config(config)
 
 

@@ -8,12 +8,29 @@ Normalisation is a model concern and never happens here.
 
 Generated data is stored as Parquet (``write_parquet``); measured data arrives
 as whitespace-separated text files, four columns, no header (``read_measured_file``).
+
+What the measured-file parser accepts and what it refuses, and why:
+
+- accepted: Windows line endings (CRLF) and a UTF-8 byte-order mark.  They are
+  encodings a user's tool writes (a spreadsheet export, an editor on Windows),
+  not changes of the data; the file is read as the same numbers.  Blank lines
+  are skipped (but counted in the line numbers of messages).
+- refused, naming the file and the line: a header line (the format has none:
+  a header is most likely a file of another layout) and a line with a fifth
+  column (or any count but four: a column of unknown meaning cannot be dropped
+  silently).
+- refused, naming the file, the line and the column: a decimal comma
+  (``0,5``).  Reading it as a point would guess a locale; reading it as a
+  separator would change the column count; the user fixes the export instead.
+- refused, naming the file: bytes that are not UTF-8 text (e.g. a UTF-16
+  export), and every check of the values listed in ``read_measured_file``.
 """
 
 from __future__ import annotations
 
 import contextlib
 import glob
+import math
 import os
 import re
 from collections.abc import Iterator
@@ -142,7 +159,10 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
 def decimation_factor(dt_s: float, sample_time_s: float) -> int | None:
     """The n for which keeping every n-th sample of a series sampled every ``dt_s`` [s] gives
     ``sample_time_s`` [s]; None when ``dt_s`` does not divide it (relative tolerance 1e-6)."""
-    n = round(sample_time_s / dt_s)
+    ratio = float(sample_time_s) / float(dt_s)
+    if not math.isfinite(ratio):  # a time step near zero
+        return None
+    n = round(ratio)
     return n if n >= 1 and abs(n * dt_s - sample_time_s) <= 1e-6 * sample_time_s else None
 
 
@@ -182,17 +202,19 @@ def atomic_write(path: str | os.PathLike) -> Iterator[Path]:
 
 
 def write_parquet(data: DamperData, path: str | os.PathLike) -> Path:
-    """Write ``data`` to ``path`` atomically (temporary file, then rename)."""
+    """Write ``data`` to ``path`` atomically (temporary file, then rename), with a CRC of every page
+    (:func:`read_parquet` checks them: a garbled page is an error, not other numbers)."""
     with atomic_write(path) as tmp:
-        data.frame.to_parquet(tmp, index=False)
+        data.frame.to_parquet(tmp, index=False, write_page_checksum=True)
     return Path(path)
 
 
 def read_parquet(path: str | os.PathLike) -> DamperData:
-    """Read and validate a data set written by :func:`write_parquet`."""
+    """Read and validate a data set written by :func:`write_parquet` (page checksums verified where the
+    file has them)."""
     path = Path(path)
     try:
-        frame = pd.read_parquet(path)
+        frame = pd.read_parquet(path, page_checksum_verification=True)
     except Exception as exc:  # pyarrow raises several types for a damaged file
         raise DataError(f"{path}: not a readable Parquet file ({exc})") from exc
     return DamperData(frame, str(path))
@@ -221,7 +243,7 @@ class MeasuredTestInfo:
 def parse_measured_name(path: str | os.PathLike) -> MeasuredTestInfo:
     """Test conditions from a file name ``{amplitude}mm{frequency}Hz{current}A.txt`` (``x`` = decimal point)."""
     stem = Path(path).stem
-    m = MEASURED_NAME.match(stem)
+    m = MEASURED_NAME.fullmatch(stem)  # not match: its $ also matches before a final newline
     if not m:
         raise DataError(
             f"{path}: file name does not follow '{{amplitude}}mm{{frequency}}Hz{{current}}A.txt' "
@@ -234,45 +256,81 @@ def parse_measured_name(path: str | os.PathLike) -> MeasuredTestInfo:
     info = MeasuredTestInfo(num(m["amp"]), num(m["freq"]), num(m["cur"]))
     if not 0.0 <= info.current_A <= 2.0:
         raise DataError(f"{path}: current {info.current_A} A in the file name is outside [0, 2] A")
-    if info.frequency_Hz <= 0:
-        raise DataError(f"{path}: frequency in the file name must be positive")
-    if info.amplitude_mm <= 0:
-        raise DataError(f"{path}: amplitude in the file name must be positive")
+    if not 0 < info.frequency_Hz < math.inf:  # a number of 309 digits reads as infinity
+        raise DataError(f"{path}: frequency in the file name must be positive and finite")
+    if not 0 < info.amplitude_mm < math.inf:
+        raise DataError(f"{path}: amplitude in the file name must be positive and finite")
     return info
+
+
+def format_measured_name(amplitude_mm: float, frequency_Hz: float, current_A: float) -> str:
+    """The file name ``{amplitude}mm{frequency}Hz{current}A.txt`` of a test, ``x`` for the decimal point:
+    the inverse of :func:`parse_measured_name` (each number in its shortest exact decimal form, e.g.
+    ``format_measured_name(25, 0.5, 0.75) == "25mm0x5Hz0x75A.txt"``).
+
+    Raises
+    ------
+    ValueError
+        If a number is negative or not finite (the name has no sign and no exponent).
+    """
+
+    def text(value: float, what: str) -> str:
+        value = float(value)
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError(f"{what} {value!r}: a measured file name holds finite numbers >= 0 only")
+        return np.format_float_positional(value, trim="-").replace(".", "x")
+
+    return f"{text(amplitude_mm, 'amplitude')}mm{text(frequency_Hz, 'frequency')}Hz{text(current_A, 'current')}A.txt"
 
 
 def read_measured_file(path: str | os.PathLike) -> DamperData:
     """Read one measured test (four whitespace-separated columns: s, mm, mm/s, N).
 
+    The file is UTF-8 text; a byte-order mark and Windows (CRLF) line endings are accepted, as are
+    blank lines.  Line numbers in messages count every line of the file, blank ones too.
+
     Raises
     ------
     DataError
-        Naming the file and the column for: an empty file, a wrong number of
-        columns, a non-numeric entry, NaN, a time column that does not increase,
-        values outside the plausible range of the column's unit, a displacement
-        far from the amplitude in the file name, and a velocity column
-        inconsistent with the displacement column.
+        Naming the file (and the line and column where there is one) for: a file that is not
+        UTF-8 text, an empty file, a header line, a wrong number of columns, a decimal comma, a
+        non-numeric entry, NaN or infinity, a time column that does not increase, values outside the
+        plausible range of the column's unit, a displacement far from the amplitude in the file name,
+        and a velocity column inconsistent with the displacement column.
     """
     path = Path(path)
     info = parse_measured_name(path)
     if not path.is_file():
-        raise DataError(f"{path}: no such file")
-    text = path.read_text()
-    lines = [ln for ln in text.splitlines() if ln.strip()]
-    if not lines:
+        raise DataError(f"{path}: no such file" if not path.exists() else f"{path}: not a regular file")
+    try:
+        text = path.read_text(encoding="utf-8-sig")  # utf-8-sig: a leading byte-order mark is dropped
+    except UnicodeDecodeError as err:
+        raise DataError(
+            f"{path}: not a UTF-8 text file (byte {err.object[err.start]:#04x} at offset {err.start})"
+        ) from None
+    numbered = [(k, ln.split()) for k, ln in enumerate(text.split("\n"), start=1) if ln.strip()]
+    if not numbered:
         raise DataError(f"{path}: empty file")
-    rows = []
-    for lineno, line in enumerate(lines, start=1):
-        parts = line.split()
+    first_line, first = numbered[0]
+    if not any(_is_number(v.replace(",", ".")) for v in first):
+        raise DataError(
+            f"{path}: line {first_line} is a header line ({' '.join(first)[:60]!r}); a measured file has no "
+            f"header, only the four numeric columns {MEASURED_COLUMNS}"
+        )
+    rows, linenos = [], []
+    for lineno, parts in numbered:
         if len(parts) != 4:
             raise DataError(f"{path}: line {lineno} has {len(parts)} column(s), expected 4 {MEASURED_COLUMNS}")
         try:
             rows.append([float(v) for v in parts])
         except ValueError:
             k = next(k for k, v in enumerate(parts) if not _is_number(v))
+            comma = _is_number(parts[k].replace(",", "."))
             raise DataError(
-                f"{path}: line {lineno} has a non-numeric entry {parts[k]!r} in column {k + 1} '{MEASURED_COLUMNS[k]}'"
+                f"{path}: line {lineno} has {'a decimal comma' if comma else 'a non-numeric entry'} {parts[k]!r} "
+                f"in column {k + 1} '{MEASURED_COLUMNS[k]}'" + ("; write a decimal point" if comma else "")
             ) from None
+        linenos.append(lineno)
     arr = np.asarray(rows)
     if len(arr) < 10:
         raise DataError(f"{path}: only {len(arr)} samples")
@@ -281,12 +339,20 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
         if bad.any():
             raise DataError(
                 f"{path}: column {k + 1} '{name}' has NaN or infinite value(s) "
-                f"(first at line {int(np.argmax(bad)) + 1})"
+                f"(first at line {linenos[int(np.argmax(bad))]})"
             )
     t, x_mm, v_mm, F = arr.T
-    if not (np.diff(t) > 0).all():
-        k = int(np.argmax(np.diff(t) <= 0)) + 2
-        raise DataError(f"{path}: column 1 '{MEASURED_COLUMNS[0]}' is not strictly increasing (line {k})")
+    later = t[1:] > t[:-1]  # compared, not differenced: the difference of two finite times may overflow
+    if not later.all():
+        k = int(np.argmax(~later)) + 1
+        raise DataError(f"{path}: column 1 '{MEASURED_COLUMNS[0]}' is not strictly increasing (line {linenos[k]})")
+    with np.errstate(over="ignore"):
+        time_s = t - t[0]
+    if not (np.isfinite(time_s[-1]) and (time_s[1:] > time_s[:-1]).all()):
+        raise DataError(
+            f"{path}: column 1 '{MEASURED_COLUMNS[0]}' runs from {t[0]:g} to {t[-1]:g}, which double precision "
+            "cannot measure from its first value in steps that increase"
+        )
     for k, name in ((1, "displacement [mm]"), (3, "force [N]")):
         lo, hi = MEASURED_LIMITS[name]
         peak = float(np.max(np.abs(arr[:, k])))
@@ -301,11 +367,13 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             f"{path}: column 2 '{MEASURED_COLUMNS[1]}' peaks at {peak_mm:g}, not within a factor 2 of the "
             f"{info.amplitude_mm:g} mm amplitude in the file name (wrong units?)"
         )
-    v_fd = np.gradient(x_mm, t)
-    scale = float(np.dot(v_fd, v_mm) / np.dot(v_fd, v_fd))
-    if not 0.5 < scale < 2.0:
+    with np.errstate(all="ignore"):  # time steps near the float limits: a non-finite ratio is reported below
+        v_fd = np.gradient(x_mm, t)
+        scale = float(np.dot(v_fd, v_mm) / np.dot(v_fd, v_fd))
+    if not 0.5 < scale < 2.0:  # also NaN, e.g. a displacement that never changes
+        how = f"is {scale:.3g} times" if math.isfinite(scale) else "is not proportional to"
         raise DataError(
-            f"{path}: column 3 '{MEASURED_COLUMNS[2]}' is {scale:.3g} times the derivative of column 2 "
+            f"{path}: column 3 '{MEASURED_COLUMNS[2]}' {how} the derivative of column 2 "
             "(expected about 1: mm/s for a displacement in mm)"
         )
     frame = pd.DataFrame(
@@ -316,7 +384,7 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             "frequency_Hz": info.frequency_Hz,
             "amplitude_m": info.amplitude_mm * 1e-3,
             "current_level_A": info.current_A,
-            "time_s": t - t[0],
+            "time_s": time_s,
             "displacement_m": x_mm * 1e-3,
             "velocity_m_s": v_mm * 1e-3,
             "current_cmd_A": info.current_A,
@@ -334,15 +402,52 @@ def _is_number(text: str) -> bool:
     return True
 
 
-def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> DamperData:
-    """Read every measured file matching ``pattern`` in ``directory`` (sorted by name)."""
+def measured_files(
+    directory: str | os.PathLike, pattern: str = "*.txt", *, folder_key: str = "", pattern_key: str = ""
+) -> list[Path]:
+    """The files of ``directory`` matching ``pattern``, sorted by name, every one inside the folder.
+
+    The pattern may not leave the folder (no ``..`` part, not absolute), and a matched file may not be a
+    symbolic link to a file outside the folder or to nothing: the data of a folder are its own files, and
+    a run reads the same data as long as the folder is unchanged.  ``folder_key`` and ``pattern_key``, the
+    config keys of the folder and the pattern, are named in the messages.
+
+    Raises
+    ------
+    DataError
+        Naming the folder (or the file) for a missing folder, a pattern that leaves it, no match, and a
+        link out of the folder or to nothing.
+    """
+    folder_hint = f" (config key {folder_key})" if folder_key else ""
+    pattern_hint = f" (config key {pattern_key})" if pattern_key else ""
     directory = Path(directory)
     if not directory.is_dir():
-        raise DataError(f"{directory}: measured-data folder does not exist")
+        raise DataError(f"{directory}: measured-data folder does not exist{folder_hint}")
+    if Path(pattern).is_absolute() or ".." in Path(pattern).parts:
+        raise DataError(
+            f"{directory}: file pattern {pattern!r} leaves the folder{pattern_hint}: a pattern names files "
+            "inside the folder (no '..', not an absolute path)"
+        )
     files = sorted(directory.glob(pattern))
     if not files:
-        raise DataError(f"{directory}: no files matching '{pattern}'")
-    return read_measured_files(files, str(directory))
+        raise DataError(f"{directory}: no files matching '{pattern}'{pattern_hint}")
+    inside = directory.resolve()
+    for f in files:
+        try:
+            real = f.resolve(strict=True)
+        except (OSError, RuntimeError):  # a dangling link, or a loop of links
+            raise DataError(f"{f}: a symbolic link to {os.readlink(f)}, which does not exist") from None
+        if not real.is_relative_to(inside):
+            raise DataError(
+                f"{f}: a symbolic link to {real}, outside the measured-data folder {directory}{folder_hint}; "
+                "copy the file into the folder"
+            )
+    return files
+
+
+def read_measured_dir(directory: str | os.PathLike, pattern: str = "*.txt") -> DamperData:
+    """Read every measured file matching ``pattern`` in ``directory`` (sorted by name, see :func:`measured_files`)."""
+    return read_measured_files(measured_files(directory, pattern), str(directory))
 
 
 def read_measured_files(files, source: str = "measured files") -> DamperData:
