@@ -933,7 +933,7 @@ OUTPUTS = {  # the outputs of each entry point, already present from an earlier 
             "identification/hammerstein_predictions.parquet"],
     INVERSE: ["tables/five_frequency.csv", "tables/five_frequency.md", "simulation/five_frequency.parquet"],
     HEAT: ["data/heating.parquet", "testbed/hot_state.json"],
-    TRAINING: ["tables/forward_model.csv", "tables/forward_model.md", "tables/forward_model_by_test.csv",
+    TRAINING: ["identification/forward_errors.csv", "tables/forward_model_by_test.csv",
                "identification/forward_predictions.parquet", "tables/forward_ablation.csv",
                "tables/forward_ablation.md", "identification/forward_ablation_predictions.parquet"],
 }  # fmt: skip
@@ -978,7 +978,8 @@ def run_entry(entry: str, results: Path, config: dict) -> None:
     elif entry == HEAT:
         pipeline.heat(files["testbed"], config["protocol"]["heating"], config["seed"], *out)
     elif entry == TRAINING:
-        cfg = {k: ident[k] for k in ("decimate", "training_kinds", "train_fraction", "split_blocks", "forward")}
+        keys = ("decimate", "training_kinds", "train_fraction", "validation_fraction", "split_blocks", "forward")
+        cfg = {k: ident[k] for k in keys}
         pipeline.train_forward_model(files["data"], cfg, files["weights"], *out)
     else:
         raise AssertionError(entry)
