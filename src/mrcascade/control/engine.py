@@ -48,18 +48,20 @@ from dataclasses import dataclass
 from typing import Literal
 
 import control
+import numba
 import numpy as np
 import pandas as pd
 from numba import njit, prange
 from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
-from ..identification.inverse import fast_tanh, network4
 from ..identification.linear_block import SecondOrder
-from .triple_step import PlantModel, TripleStepLaw, error_poles, triple_step_update
+from . import kernels as kn
+from .lower import ControllerContext, lower_current, lower_demand, lower_start
+from .lower import controller as registered_controller
+from .triple_step import PlantModel, TripleStepLaw, error_poles
 
 __all__ = [
-    "CONTROLLERS",
     "INVERSE_MODES",
     "OBSERVERS",
     "OUTPUTS",
@@ -71,13 +73,12 @@ __all__ = [
     "zoh_matrices",
 ]
 
-Controller = Literal["cascade", "olc_im"]
+Controller = str  # the name of a registered lower-level controller (mrcascade.control.lower)
 InverseMode = Literal["network", "none"]
 Observer = Literal["model", "exact"]
 StaticMode = Literal["network", "pass"]
 NetworkUpdate = Literal["hold", "delay_line"]
 
-CONTROLLERS: tuple[str, ...] = ("cascade", "olc_im")
 INVERSE_MODES: tuple[str, ...] = ("network", "none")
 OBSERVERS: tuple[str, ...] = ("model", "exact")
 STATIC_MODES: tuple[str, ...] = ("network", "pass")
@@ -178,109 +179,61 @@ def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesig
 
 # --------------------------------------------------------------------------- kernel
 
-_law_update = njit(cache=True)(triple_step_update)
-
-
-@njit(cache=True, inline="always")
-def _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_last, i_lo, i_hi):
-    """Current for the desired force ``u`` and whether it saturates: with ``band``, a force at or beyond an
-    edge of ``[min(fa, fb), max(fa, fb)]`` (the forward network at ``i_lo``, ``i_hi``) gets that edge's
-    current directly; otherwise the inverse network's current, clipped to ``[i_lo, i_hi]``."""
-    if band:
-        if u <= min(fa, fb):
-            return (i_lo if fa <= fb else i_hi), True
-        if u >= max(fa, fb):
-            return (i_hi if fb >= fa else i_lo), True
-    raw = network4(Wi1, bi1, wi2, bi2, x, v, u, i_last)
-    i_now = min(max(raw, i_lo), i_hi)
-    return i_now, i_now != raw
-
-
-@njit(cache=True, inline="always")
-def _observer_step(Ao, Bo, L, c_o, o1, o2, force, y_meas):
-    """One step of the predictor observer ``x_hat+ = Ao x_hat + Bo F + L (y - c x1_hat)``."""
-    innov = y_meas - c_o * o1
-    return (Ao[0, 0] * o1 + Ao[0, 1] * o2 + Bo[0] * force + L[0] * innov,
-            Ao[1, 0] * o1 + Ao[1, 1] * o2 + Bo[1] * force + L[1] * innov)  # fmt: skip
-
-
-@njit(cache=True, inline="always")
-def _forward_pre(W1, b1, x1, x2, x3, pre):
-    """The forward network's hidden pre-activations without the current term, into ``pre``."""
-    for j in range(W1.shape[0]):
-        pre[j] = b1[j] + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3
-
-
-@njit(cache=True, inline="always")
-def _forward_at(W1, pre, w2, b2, current):
-    """The forward network's output at ``current`` from the shared pre-activations."""
-    out = b2
-    for j in range(W1.shape[0]):
-        out += w2[j] * fast_tanh(pre[j] + W1[j, 0] * current)
-    return out
-
 
 @njit(cache=True, parallel=True)
 def _closed_loop_kernel(
-    n_factor, delay_line, band, cascade, inverse_net, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o, L, coef,
-    Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
+    key, n_factor, delay_line, band, need_band, given_current, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o,
+    L, params, n_state, Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, dt, x, v, yr, dyr, ddyr, noise, cur, force0,
+    current0, out,
 ):  # fmt: skip
+    numba.literally(key)
     n_runs, n = x.shape
     for r in prange(n_runs):
         F = force0[r]
         i_prev = current0[r]
-        saturated = False
         p1, p2 = -F / a_p if a_p != 0.0 else 0.0, 0.0
         o1, o2 = -F / a_o if a_o != 0.0 else 0.0, 0.0
-        chi = 0.0
-        e1_prev = yr[r, 0] - (c_p * p1 + noise[r, 0])
         pre = np.empty(Wf1.shape[0])
         f_mem = np.full(n_factor, force0[r])  # the networks' outputs of the last model period
         i_mem = np.full(n_factor, current0[r])
+        state = np.zeros(n_state)
+        sig = np.zeros(len(kn.SIG_NAMES))
+        diag = np.zeros(len(kn.DIAG_NAMES))
+        sig[kn.SIG_ILO], sig[kn.SIG_IHI], sig[kn.SIG_BAND], sig[kn.SIG_DT] = i_lo, i_hi, 1.0 if band else 0.0, dt
         for k in range(n):
             y = c_p * p1
             ym = y + noise[r, k]
             h1, h2 = (p1, p2) if exact else (o1, o2)
-            if cascade:
-                u, u0, u1, u2, chi, e1_prev = _law_update(
-                    coef, chi, e1_prev, yr[r, k], dyr[r, k], ddyr[r, k], h1, h2, ym, saturated
-                )
-            else:
-                u, u0, u1, u2 = yr[r, k], 0.0, 0.0, 0.0
+            sig[kn.SIG_REF], sig[kn.SIG_DREF], sig[kn.SIG_DDREF] = yr[r, k], dyr[r, k], ddyr[r, k]
+            sig[kn.SIG_YMEAS], sig[kn.SIG_X1H], sig[kn.SIG_X2H] = ym, h1, h2
+            if k == 0:
+                lower_start(key, params, state, sig)
+            diag[:] = 0.0
+            u = lower_demand(key, params, state, sig, diag)
             if delay_line or k % n_factor == 0:
                 # delay_line: every control step, the networks' memory inputs being their own outputs one
                 # model period (n_factor steps) earlier; hold: at the model samples only, held in between
                 slot = k % n_factor if delay_line else 0
                 f_prev, i_last = f_mem[slot], i_mem[slot]
-                if static_net or band:
-                    _forward_pre(Wf1, bf1, x[r, k], v[r, k], f_prev, pre)
-                if inverse_net:
-                    fa, fb = 0.0, 0.0
-                    if band:
-                        fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
-                        fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
-                    i_now, saturated = _inverse_model(
-                        u, band, fa, fb, Wi1, bi1, wi2, bi2, x[r, k], v[r, k], i_last, i_lo, i_hi
-                    )
-                else:
+                if static_net or need_band:
+                    kn.forward_pre(Wf1, bf1, x[r, k], v[r, k], f_prev, pre)
+                fa, fb = 0.0, 0.0
+                if need_band:
+                    fa = kn.forward_at(Wf1, pre, wf2, bf2, i_lo)
+                    fb = kn.forward_at(Wf1, pre, wf2, bf2, i_hi)
+                sig[kn.SIG_X], sig[kn.SIG_V], sig[kn.SIG_FLO], sig[kn.SIG_FHI] = x[r, k], v[r, k], fa, fb
+                sig[kn.SIG_ILAST] = i_last
+                if given_current:  # the open-loop programme instead of the controller's current
                     i_now = cur[r, k]
-                    saturated = False
+                else:
+                    i_now = lower_current(key, params, state, u, sig, diag, Wi1, bi1, wi2, bi2)
                 i_prev = i_now
-                F = _forward_at(Wf1, pre, wf2, bf2, i_now) if static_net else u
+                F = kn.forward_at(Wf1, pre, wf2, bf2, i_now) if static_net else u
                 i_mem[slot] = i_now
                 f_mem[slot] = F
-            out[_Y, r, k] = y
-            out[_YM, r, k] = ym
-            out[_E, r, k] = yr[r, k] - y
-            out[_U0, r, k] = u0
-            out[_U1, r, k] = u1
-            out[_U2, r, k] = u2
-            out[_U, r, k] = u
-            out[_I, r, k] = i_prev
-            out[_F, r, k] = F
-            out[_X1H, r, k] = h1
-            out[_X2H, r, k] = h2
-            o1, o2 = _observer_step(Ao, Bo, L, c_o, o1, o2, F, ym)
+            kn.store(out, r, k, (y, ym, yr[r, k] - y, diag[kn.DIAG_U0], diag[kn.DIAG_U1], diag[kn.DIAG_U2], u, i_prev,
+                                 F, h1, h2))  # fmt: skip
+            o1, o2 = kn.observer_step(Ao, Bo, L, c_o, o1, o2, F, ym)
             q1 = Ad[0, 0] * p1 + Ad[0, 1] * p2 + Bd[0] * F
             q2 = Ad[1, 0] * p1 + Ad[1, 1] * p2 + Bd[1] * F
             p1, p2 = q1, q2
@@ -390,15 +343,12 @@ def _per_run(value, name: str, n_runs: int) -> np.ndarray:
     return a
 
 
-def _folded(net: BPNetwork | None, name: str, needed: bool):
+def _network_arrays(net: BPNetwork | None, name: str, needed: bool):
     if net is None:
         if needed:
             raise ValueError(f"{name} is required with the chosen options")
         return np.zeros((0, 4)), np.zeros(0), np.zeros(0), 0.0
-    if net.n_inputs != 4:
-        raise ValueError(f"{name} must have 4 inputs, has {net.n_inputs}")
-    f = net.folded
-    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
+    return net.kernel_arrays(4, name)
 
 
 def simulate_closed_loop(
@@ -425,6 +375,7 @@ def simulate_closed_loop(
     observer_pole_factor: float = 2.0,
     network_update: NetworkUpdate = "hold",
     band_limit: bool = False,
+    context: ControllerContext | None = None,
 ) -> ClosedLoopResponse:
     """Simulate a batch of closed-loop runs (see the module docstring for the loop).
 
@@ -489,7 +440,7 @@ def simulate_closed_loop(
         On an unknown option, a non-integer or non-positive ``model_rate_factor``, a missing network
         or signal, mismatched shapes, or non-finite excitations.
     """
-    _check_choice("controller", controller, CONTROLLERS)
+    ctrl = registered_controller(controller)
     _check_choice("inverse", inverse, INVERSE_MODES)
     _check_choice("observer", observer, OBSERVERS)
     _check_choice("static", static, STATIC_MODES)
@@ -512,9 +463,8 @@ def simulate_closed_loop(
     v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
     yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
     zeros = np.zeros((n_runs, n))
-    cascade = controller == "cascade"
-    if cascade and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
-        raise ValueError('controller="cascade" needs dy_ref_N_s and ddy_ref_N_s2')
+    if ctrl.uses_reference_derivatives and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
+        raise ValueError(f"controller={controller!r} needs dy_ref_N_s and ddy_ref_N_s2")
     dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
     ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
     noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
@@ -528,8 +478,13 @@ def simulate_closed_loop(
     force0 = _per_run(force0_N, "force0_N", n_runs)
     current0 = _per_run(i_lo if current0_A is None else current0_A, "current0_A", n_runs)
 
-    fwd = _folded(forward_net, "forward_net", static == "network" or bool(band_limit))
-    inv = _folded(inverse_net, "inverse_net", inverse == "network")
+    given = inverse == "none"
+    fwd = _network_arrays(forward_net, "forward_net", static == "network" or bool(band_limit))
+    inv = _network_arrays(inverse_net, "inverse_net", not given and ctrl.uses_inverse)
+    need_band = bool(band_limit) and not given and ctrl.uses_inverse
+    if context is None:
+        context = ControllerContext(law, (i_lo, i_hi))
+    params = ctrl.parameter_vector(context)
     dt_c = law.dt
     plant = PlantModel.from_second_order(linear)
     Ad, Bd = zoh_matrices(plant, dt_c)
@@ -538,10 +493,10 @@ def simulate_closed_loop(
 
     out = np.empty((len(OUTPUTS), n_runs, n))
     _closed_loop_kernel(
-        n_factor, network_update == "delay_line", band_limit, cascade, inverse == "network", static == "network",
-        observer == "exact",
-        Ad, Bd, plant.c, plant.a, Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L), law.coefficients(),
-        *fwd, *inv, i_lo, i_hi, x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
+        ctrl.key, n_factor, network_update == "delay_line", bool(band_limit), need_band, given, static == "network",
+        observer == "exact", Ad, Bd, plant.c, plant.a, Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L),
+        params, ctrl.n_state, *fwd, *inv, i_lo, i_hi, float(dt_c), x, v, yr, dyr, ddyr, noise, cur, force0, current0,
+        out,
     )  # fmt: skip
     signals = {name: out[k] for k, name in enumerate(OUTPUTS)}
     return ClosedLoopResponse(

@@ -293,6 +293,14 @@ class BPNetwork:
             W1=W1, b1=self.b1 - W1 @ self.input_scaler.lower, w2=s_out * self.w2, b2=lo_out + s_out * self.b2
         )
 
+    def kernel_arrays(self, n_inputs: int | None = None, what: str = "network") -> tuple:
+        """The folded weights as compiled loops take them: contiguous ``W1`` (q, m), ``b1`` (q,), ``w2`` (q,)
+        and a float ``b2``; ``ValueError`` naming ``what`` when the network does not have ``n_inputs``."""
+        if n_inputs is not None and self.n_inputs != n_inputs:
+            raise ValueError(f"{what} must have {n_inputs} inputs, has {self.n_inputs}")
+        f = self.folded
+        return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
+
     def predict_sample(self, x) -> float:
         """Output for one input vector ``x`` of shape (m,), in physical units, via :attr:`folded`.
 

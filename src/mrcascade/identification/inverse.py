@@ -36,6 +36,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
+from ..control.kernels import network4
 from ..metrics import max_abs_error, mse, nrmse, rms
 from .bpnet import BPNetwork, LMSettings, TrainingResult, train_lm
 from .features import free_run, previous
@@ -100,13 +101,6 @@ def _column(values, n: int, what: str) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{what} contains NaN or inf")
     return a
-
-
-def _folded(net: BPNetwork, what: str):
-    if net.n_inputs != 4:
-        raise ValueError(f"{what} must have 4 inputs, has {net.n_inputs}")
-    f = net.folded
-    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
 
 
 def sample_time_s(frame: pd.DataFrame) -> float:
@@ -425,21 +419,6 @@ def identify_inverse(
 # --------------------------------------------------------------------------- free run of the inverse
 
 
-@njit(cache=True, inline="always")
-def fast_tanh(a):
-    """``tanh(a)`` through one exp: about twice as fast as libm's, within 4e-16 of it (``exp(2a) = inf`` gives 1)."""
-    return 1.0 - 2.0 / (math.exp(2.0 * a) + 1.0)
-
-
-@njit(cache=True, inline="always")
-def network4(W1, b1, w2, b2, x0, x1, x2, x3):
-    """Output of a 4-input tanh network on normalised inputs (folded weights), compiled."""
-    out = b2
-    for j in range(W1.shape[0]):
-        out += w2[j] * fast_tanh(b1[j] + W1[j, 0] * x0 + W1[j, 1] * x1 + W1[j, 2] * x2 + W1[j, 3] * x3)
-    return out
-
-
 @njit(cache=True)
 def _clip(value, lo, hi):
     return min(max(value, lo), hi)
@@ -496,7 +475,7 @@ def inverse_free_run(
     _inverse_free_run(
         off, _column(displacement_m, n, "displacement_m"), _column(velocity_m_s, n, "velocity_m_s"),
         _column(force_N, n, "force_N"), _per_test(current0_A, len(off) - 1, "current0_A"),
-        *_folded(inverse_net, "inverse_net"), lo, hi, out,
+        *inverse_net.kernel_arrays(4, "inverse_net"), lo, hi, out,
     )  # fmt: skip
     return out
 
@@ -699,8 +678,8 @@ def track_force(
     else:
         i0 = _per_test(current0_A, len(starts), "current0_A")
     current, force = np.empty(n), np.empty(n)
-    _track(off, x, v, Fd, i0, *_folded(inverse_net, "inverse_net"), *_folded(forward_net, "forward_net"),
-           lo, hi, current, force)  # fmt: skip
+    inv, fwd = inverse_net.kernel_arrays(4, "inverse_net"), forward_net.kernel_arrays(4, "forward_net")
+    _track(off, x, v, Fd, i0, *inv, *fwd, lo, hi, current, force)
     return TrackingResult(
         test_id=ids, time_s=frame["time_s"].to_numpy(dtype=float), displacement_m=x, velocity_m_s=v,
         desired_N=Fd, force_N=force, current_A=current, current0_A=np.clip(i0, lo, hi),

@@ -17,13 +17,14 @@ import pandas as pd
 
 from ..comfort import ride_comfort
 from ..control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
+from ..control.lower import registered
 from ..control.rates import model_rate_factor
 from ..control.triple_step import PlantModel, TripleStepLaw
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from ..roads import RoadProfile, bump_road, iso8608_road, sinusoidal_road
 from ..testbed.rig import Testbed
-from .rig import LOWER_LEVELS, RigResponse, SeatRig, simulate_rig
+from .rig import RigResponse, SeatRig, simulate_rig
 from .vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
 
 __all__ = [
@@ -103,7 +104,7 @@ class RigSetup:
         """One batched rig call: one run per base motion, all at ``temperature_C`` (or one each)."""
         n = bases[0].time_s.size
         sensors = self.testbed.sensors
-        rng = np.random.default_rng([seed, 5, LOWER_LEVELS.index(lower)])
+        rng = np.random.default_rng([seed, 5, registered().index(lower)])
         noise = sensors.force_noise_N * rng.standard_normal((len(bases), n))
         sim = self.simulation
         return simulate_rig(
@@ -132,7 +133,7 @@ def run_experiments(setup: RigSetup, roads: dict[str, RoadProfile], temperatures
     bases = {name: setup.base_motion(road) for name, road in roads.items()}
     out = {}
     for condition, temperature in temperatures.items():
-        for lower in LOWER_LEVELS:
+        for lower in registered():
             for names in _equal_length(roads):
                 resp = setup.run([bases[n] for n in names], lower, temperature, seed)
                 for j, name in enumerate(names):

@@ -36,33 +36,23 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Literal
 
+import numba
 import numpy as np
 import pandas as pd
 from numba import njit, prange
 
+from ..control import kernels as kn
 from ..control.barrier_smc import BarrierSMC, barrier_smc_update
-from ..control.engine import (
-    _forward_at,
-    _forward_pre,
-    _inverse_model,
-    _law_update,
-    _observer_step,
-    observer_gain,
-    zoh_matrices,
-)  # fmt: skip
+from ..control.engine import observer_gain, zoh_matrices
+from ..control.lower import ControllerContext, controller, lower_current, lower_demand, lower_start
 from ..control.triple_step import TripleStepLaw
 from ..identification.bpnet import BPNetwork
-from ..identification.inverse import network4
 from ..testbed import kernel as tk
 from ..testbed.rig import Testbed
 from .vehicle import BaseMotion
 
-__all__ = ["LOWER_LEVELS", "RIG_OUTPUTS", "RigResponse", "SeatRig", "simulate_rig"]
-
-LowerLevel = Literal["passive", "olc_im", "cascade"]
-LOWER_LEVELS: tuple[str, ...] = ("passive", "olc_im", "cascade")
+__all__ = ["RIG_OUTPUTS", "RigResponse", "SeatRig", "simulate_rig"]
 
 RIG_OUTPUTS: dict[str, str] = {
     # kernel row -> column of RigResponse.frame(), with its unit
@@ -136,17 +126,21 @@ class RigResponse:
 
 @njit(cache=True, parallel=True)
 def _rig_kernel(
-    lower, band, project, lag_gain, n_factor, dt, P, T0, i_passive, m, ks, cp, smc, k_init, law, Ao, Bo, c_o, a_o, L,
-    wf,
-    Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, xb, vb, ab, noise, offset, out,
+    key, band, project, lag_gain, n_factor, dt, P, T0, current0, m, ks, cp, smc, k_init, params, n_state, Ao, Bo, c_o,
+    a_o, L, wf, Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, xb, vb, ab, noise, offset, out,
 ):  # fmt: skip
+    numba.literally(key)
     n_runs, n = xb.shape
     for r in prange(n_runs):
         p = P[r]
         # start at rest: seat on its spring over the base, damper force settled at zero piston speed
         x_s, v_s = xb[r, 0], vb[r, 0]
         x, v = x_s - xb[r, 0], v_s - vb[r, 0]
-        i_cmd = i_passive if lower == 0 else i_lo
+        state = np.zeros(n_state)
+        sig = np.zeros(len(kn.SIG_NAMES))
+        diag = np.zeros(len(kn.DIAG_NAMES))
+        sig[kn.SIG_ILO], sig[kn.SIG_IHI], sig[kn.SIG_BAND], sig[kn.SIG_DT] = i_lo, i_hi, 1.0 if band else 0.0, dt
+        i_cmd = current0
         s = tk.initial_state(p, x, v, i_cmd, T0[r])
         q = s[2]
         pre = np.empty(Wf1.shape[0])
@@ -156,10 +150,9 @@ def _rig_kernel(
         hi_mem = np.full(n_factor, q)
         o1 = -q / a_o if a_o != 0.0 else 0.0
         o2 = 0.0
-        chi, k_a, reached, saturated = 0.0, k_init, False, False
+        k_a, reached = k_init, False
         rf, drf = 0.0, 0.0  # reference filter states (F* estimate and its rate)
         f_lag = 0.0
-        e1_prev = 0.0
         started = False
         for k in range(n):
             x, v = x_s - xb[r, k], v_s - vb[r, k]
@@ -170,8 +163,8 @@ def _rig_kernel(
             slot = k % n_factor
             # the model's force along this motion under a constant lowest / highest current (their own
             # delay lines): the band the desired force is projected on
-            lo_run = network4(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
-            hi_run = network4(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
+            lo_run = kn.network4(Wf1, bf1, wf2, bf2, i_lo, x, v, lo_mem[slot])
+            hi_run = kn.network4(Wf1, bf1, wf2, bf2, i_hi, x, v, hi_mem[slot])
             lo_mem[slot], hi_mem[slot] = lo_run, hi_run
             f_band = min(max(f_smc, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_smc
             if not started:
@@ -179,47 +172,30 @@ def _rig_kernel(
             f_lag += lag_gain * (f_band - f_lag)  # first-order shaping of the demand (lag_gain = 1: none)
             # the shaped demand is limited to the band again: the lag must not carry it outside (E28, E30)
             f_des = min(max(f_lag, min(lo_run, hi_run)), max(lo_run, hi_run)) if project else f_lag
-            _forward_pre(Wf1, bf1, x, v, f_mem[slot], pre)
-            fa = _forward_at(Wf1, pre, wf2, bf2, i_lo)
-            fb = _forward_at(Wf1, pre, wf2, bf2, i_hi)
+            kn.forward_pre(Wf1, bf1, x, v, f_mem[slot], pre)
+            fa = kn.forward_at(Wf1, pre, wf2, bf2, i_lo)
+            fb = kn.forward_at(Wf1, pre, wf2, bf2, i_hi)
+            sig[kn.SIG_REF], sig[kn.SIG_YMEAS], sig[kn.SIG_X1H], sig[kn.SIG_X2H] = f_des, ym, o1, o2
             if not started:
-                rf, e1_prev, started = f_des, f_des - ym, True
+                rf, started = f_des, True
+                lower_start(key, params, state, sig)
             ddrf = wf * wf * (f_des - rf) - 2.0 * wf * drf
-            u, u0, u1, u2 = f_des, 0.0, 0.0, 0.0
-            if lower == 2:
-                u, u0, u1, u2, chi, e1_prev = _law_update(law, chi, e1_prev, f_des, drf, ddrf, o1, o2, ym, saturated)
-            if lower == 0:
-                i_cmd = i_passive
-                saturated = False
-            else:
-                i_cmd, saturated = _inverse_model(u, band, fa, fb, Wi1, bi1, wi2, bi2, x, v, i_mem[slot], i_lo, i_hi)
-            F_hat = _forward_at(Wf1, pre, wf2, bf2, i_cmd)
+            sig[kn.SIG_DREF], sig[kn.SIG_DDREF] = drf, ddrf
+            diag[:] = 0.0
+            u = lower_demand(key, params, state, sig, diag)
+            sig[kn.SIG_X], sig[kn.SIG_V], sig[kn.SIG_FLO], sig[kn.SIG_FHI] = x, v, fa, fb
+            sig[kn.SIG_ILAST] = i_mem[slot]
+            i_cmd = lower_current(key, params, state, u, sig, diag, Wi1, bi1, wi2, bi2)
+            F_hat = kn.forward_at(Wf1, pre, wf2, bf2, i_cmd)
             i_mem[slot] = i_cmd
             f_mem[slot] = F_hat
             # seat and base over the step, then the damper along the piston's path
             a_s = (-ks * (x_s - xb[r, k]) - cp * (v_s - vb[r, k]) - q) / m
-            out[R_XS, r, k] = x_s
-            out[R_VS, r, k] = v_s
-            out[R_AS, r, k] = a_s
-            out[R_STROKE, r, k] = x
-            out[R_PV, r, k] = v
-            out[R_FDES, r, k] = f_des
-            out[R_FSMC, r, k] = f_smc
-            out[R_F, r, k] = q
-            out[R_FM, r, k] = ym
-            out[R_FD, r, k] = tk.damper_force(p, s, x, v)
-            out[R_IC, r, k] = i_cmd
-            out[R_IE, r, k] = s[4]
-            out[R_T, r, k] = s[5]
-            out[R_U0, r, k] = u0
-            out[R_U1, r, k] = u1
-            out[R_U2, r, k] = u2
-            out[R_U, r, k] = u
-            out[R_X1, r, k] = o1
-            out[R_X2, r, k] = o2
-            out[R_SIG, r, k] = sigma
-            out[R_GAIN, r, k] = gain
-            o1, o2 = _observer_step(Ao, Bo, L, c_o, o1, o2, F_hat, ym)
+            f_damper = tk.damper_force(p, s, x, v)
+            u0, u1, u2 = diag[kn.DIAG_U0], diag[kn.DIAG_U1], diag[kn.DIAG_U2]
+            kn.store(out, r, k, (x_s, v_s, a_s, x, v, f_des, f_smc, q, ym, f_damper, i_cmd, s[4], s[5], u0, u1, u2, u,
+                                 o1, o2, sigma, gain))  # fmt: skip
+            o1, o2 = kn.observer_step(Ao, Bo, L, c_o, o1, o2, F_hat, ym)
             rf, drf = rf + dt * drf, drf + dt * ddrf
             if k + 1 < n:
                 v_s = v_s + dt * a_s
@@ -229,17 +205,13 @@ def _rig_kernel(
                 q = s[2]
 
 
-def _folded(net: BPNetwork):
-    f = net.folded
-    return np.ascontiguousarray(f.W1), np.ascontiguousarray(f.b1), np.ascontiguousarray(f.w2), float(f.b2)
-
-
 def simulate_rig(
     testbed: Testbed, rig: SeatRig, smc: BarrierSMC, law: TripleStepLaw, forward_net: BPNetwork,
-    inverse_net: BPNetwork, model_rate_factor: int, base: list[BaseMotion], *, lower: LowerLevel,
+    inverse_net: BPNetwork, model_rate_factor: int, base: list[BaseMotion], *, lower: str,
     initial_temperature_C, passive_current_A: float = 0.5, i_range_A=(0.0, 1.0), band_limit: bool = True,
     reference_filter_Hz: float = 100.0, observer_pole_factor: float = 2.0, force_noise_N=None,
     force_offset_N: float = 0.0, project_desired: bool = True, desired_lag_s: float = 0.0,
+    context: ControllerContext | None = None,
 ) -> RigResponse:  # fmt: skip
     """Run the rig over each base motion (one run each, in parallel), with one lower level.
 
@@ -259,8 +231,9 @@ def simulate_rig(
         Control steps per model sample [-].
     base : list of BaseMotion
         One base motion per run, all of the same length, sampled at ``law.dt``.
-    lower : {"passive", "olc_im", "cascade"}
-        Constant current, the inverse model alone, or triple-step plus inverse model.
+    lower : str
+        A registered lower-level controller (:mod:`mrcascade.control.lower`): ``passive`` (a constant
+        current), ``olc_im`` (the inverse model alone), ``cascade`` (triple-step plus inverse model) ...
     initial_temperature_C : float or array_like
         Damper temperature at the start of each run [degC].
     passive_current_A : float
@@ -283,9 +256,11 @@ def simulate_rig(
     desired_lag_s : float
         Time constant of a first-order lag shaping the (limited) desired force [s], whose output is
         limited to the band again when ``project_desired``; 0: none (E30).
+    context : ControllerContext, optional
+        What the controller's parameters are built from; by default the law, ``i_range_A`` and
+        ``passive_current_A``.
     """
-    if lower not in LOWER_LEVELS:
-        raise ValueError(f"lower must be one of {LOWER_LEVELS}, got {lower!r}")
+    ctrl = controller(lower)
     if abs(smc.dt - law.dt) > 1e-15:
         raise ValueError(f"the SMC's dt ({smc.dt}) must equal the law's ({law.dt})")
     if not base:
@@ -310,13 +285,14 @@ def simulate_rig(
     if not (math.isfinite(desired_lag_s) and desired_lag_s >= 0):
         raise ValueError(f"desired_lag_s must be finite and >= 0, got {desired_lag_s}")
     lag_gain = 1.0 - math.exp(-law.dt / desired_lag_s) if desired_lag_s > 0 else 1.0
+    if context is None:
+        context = ControllerContext(law, (i_lo, i_hi), float(passive_current_A))
     out = np.empty((len(RIG_OUTPUTS), n_runs, n))
     _rig_kernel(
-        LOWER_LEVELS.index(lower), bool(band_limit), bool(project_desired), lag_gain, int(model_rate_factor),
-        float(law.dt), P, T0,
-        float(passive_current_A), rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m, smc.coefficients(),
-        smc.gains.k_init, law.coefficients(), Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L),
-        2 * math.pi * float(reference_filter_Hz), *_folded(forward_net), *_folded(inverse_net), i_lo, i_hi,
-        xb, vb, ab, noise, float(force_offset_N), out,
+        ctrl.key, bool(band_limit), bool(project_desired), lag_gain, int(model_rate_factor), float(law.dt), P, T0,
+        ctrl.start_current(context), rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m, smc.coefficients(),
+        smc.gains.k_init, ctrl.parameter_vector(context), ctrl.n_state, Ao, Bo, law.plant.c, law.plant.a,
+        np.ascontiguousarray(L), 2 * math.pi * float(reference_filter_Hz), *forward_net.kernel_arrays(4, "forward_net"),
+        *inverse_net.kernel_arrays(4, "inverse_net"), i_lo, i_hi, xb, vb, ab, noise, float(force_offset_N), out,
     )  # fmt: skip
     return RigResponse(base[0].time_s, {name: out[k] for k, name in enumerate(RIG_OUTPUTS)}, xb, vb)
