@@ -126,6 +126,13 @@ figures:
   fig06_frequency_Hz: 0.38            # Fig. 6: modelling error without/with the previous-force input
   fig06_current_A: 1.0
   fig09_test: sine_f0.38Hz_i1.00A     # Fig. 9: the held-out segments of this test's stroke
+  titles:                             # titles of the figures that carry one
+    fig11: "y* = 2.5 sin(2π·5 t) kN"
+    fig12: "y* = 1 − 2 sin(2 − cos(2π·0.5 t) − cos(2π·3 t)) kN"
+    fig14: Damping force tracking at room temperature
+    fig15: Damping force tracking at high temperature
+    fig16: Seat suspension on continuous bumps at 10 km/h, high temperature
+    fig17: Seat suspension on continuous bumps at 30 km/h, high temperature
 
 identification:
   # Hammerstein model, Sections 2.2-3.1 (stage 2).
@@ -246,7 +253,6 @@ seat:
     bump30: {kind: bumps, speed_km_h: 30.0, heights_m: [0.04, 0.06], length_m: 1.0, spacing_m: 10.0, start_m: 5.0,
              duration_s: 3.0, settle_s: 0.0}
   table_roads: [sine, random]   # the roads of Tables 3-6
-  comfort_claim_road: bump30    # the road of the paper's ride-comfort claim (Fig. 17)
   fig16_road: bump10            # Fig. 16: bumps at 10 km/h, hot
   fig17_road: bump30            # Fig. 17: bumps at 30 km/h, hot
   temperature_sweep:

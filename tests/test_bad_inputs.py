@@ -22,7 +22,7 @@ class that also runs ``snakemake -n``, whose output must hold the in-process
 message.  Two measured-file encodings are accepted, not refused (message
 None): they must load and read as the clean file.
 
-Results-file cases (entry: a function of :mod:`mrcascade.pipeline`) spoil a
+Results-file cases (entry: a stage entry point of :mod:`mrcascade.stages`) spoil a
 file of a ``results/`` tree (a network's ``.npz`` or ``.json`` sidecar, the
 linear block, the calibrated testbed, a Parquet data set); its loader must
 refuse it, and the entry point that consumes it must raise the same error
@@ -50,6 +50,7 @@ import shutil
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace as NS
 
 import numpy as np
 import pandas as pd
@@ -58,7 +59,6 @@ from snakemake.common.configfile import load_configfile
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import update_config
 
-from mrcascade import pipeline
 from mrcascade.config import ConfigError, schema_problem, validate_config
 from mrcascade.data import DamperData, DataError, measured_files, read_measured_file, read_parquet, write_parquet
 from mrcascade.identification.bpnet import BPNetwork
@@ -66,6 +66,8 @@ from mrcascade.identification.features import FORWARD_INPUTS
 from mrcascade.identification.hammerstein import load_linear_block, save_linear_block
 from mrcascade.identification.inverse import INVERSE_INPUTS
 from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.stages import identification, simulation
+from mrcascade.stages import testbed as testbed_stage
 from mrcascade.testbed.rig import Testbed
 from mrcascade.workflow_support import check_config_file, check_inputs
 
@@ -84,7 +86,7 @@ class BadInput:
     how: str  # how the bad input is made
     message: str | None  # expected message fragment; None: accepted, read as the clean input
     make: Callable  # builds it (see the recipes below)
-    entry: str = LOADING  # where it is tried: the workflow's loading, or a function of mrcascade.pipeline
+    entry: str = LOADING  # where it is tried: the workflow's loading, or a stage entry point (ENTRIES)
 
 
 # --------------------------------------------------------------------------- recipes: loading cases
@@ -779,7 +781,7 @@ def test_the_table_covers_every_kind_of_bad_input_and_names_where():
         assert named, p.id
         for thing in named:
             assert thing in case.message, (p.id, thing)
-        assert case.entry == LOADING or hasattr(pipeline, case.entry), p.id
+        assert case.entry == LOADING or case.entry in ENTRIES, p.id
 
 
 def test_one_case_of_each_failure_class_runs_end_to_end():
@@ -929,13 +931,19 @@ def sine_tests() -> DamperData:
 
 
 OUTPUTS = {  # the outputs of each entry point, already present from an earlier run
-    MODEL: ["tables/hammerstein_validation.csv", "tables/hammerstein_validation.md",
-            "identification/hammerstein_predictions.parquet"],
-    INVERSE: ["tables/five_frequency.csv", "tables/five_frequency.md", "simulation/five_frequency.parquet"],
-    HEAT: ["data/heating.parquet", "testbed/hot_state.json"],
-    TRAINING: ["identification/forward_errors.csv", "tables/forward_model_by_test.csv",
-               "identification/forward_predictions.parquet", "tables/forward_ablation.csv",
-               "tables/forward_ablation.md", "identification/forward_ablation_predictions.parquet"],
+    MODEL: {"csv": "tables/hammerstein_validation.csv",
+            "predictions": "identification/hammerstein_predictions.parquet"},
+    INVERSE: {"table": "tables/five_frequency.csv", "series": "simulation/five_frequency.parquet"},
+    HEAT: {"data": "data/heating.parquet", "state": "testbed/hot_state.json"},
+    TRAINING: {"model": "models/forward.npz", "errors": "identification/forward_errors.csv",
+               "by_test": "tables/forward_model_by_test.csv",
+               "predictions": "identification/forward_predictions.parquet",
+               "ablation": "tables/forward_ablation.csv",
+               "ablation_predictions": "identification/forward_ablation_predictions.parquet"},
+}  # fmt: skip
+ENTRIES = {  # the stage entry point of each case
+    MODEL: identification.hammerstein_validation, INVERSE: simulation.five_frequency, HEAT: testbed_stage.heat,
+    TRAINING: identification.train_forward_model,
 }  # fmt: skip
 
 
@@ -953,7 +961,7 @@ def results_tree(tmp_path, random_net, default_config):
     random_net(data.frame, 4, 2).save(tmp_path / "other" / "other.npz")
     save_linear_block(SecondOrder(761.51, 0.4409, 0.99983), results / FILES["linear"])
     Testbed.from_config(default_config["testbed"]).save(results / FILES["testbed"])
-    for out in (name for names in OUTPUTS.values() for name in names):
+    for out in (name for names in OUTPUTS.values() for name in names.values() if not name.endswith(".npz")):
         path = results / out
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(f"{path.name} of an earlier run\n")
@@ -963,26 +971,29 @@ def results_tree(tmp_path, random_net, default_config):
 
 
 def run_entry(entry: str, results: Path, config: dict) -> None:
-    """The entry point ``entry`` of mrcascade.pipeline on the results tree, as its workflow rule calls it."""
+    """The stage entry point of ``entry`` on the results tree, with the named inputs, outputs and params its
+    workflow rule gives it."""
     files = {name: str(results / path) for name, path in FILES.items()}
-    out = [str(results / name) for name in OUTPUTS[entry]]
+    output = NS(**{key: str(results / name) for key, name in OUTPUTS[entry].items()})
     ident = config["identification"]
+    reference = str(ROOT / "resources/reference_values.csv")
     if entry == MODEL:
-        pipeline.hammerstein_validation(files["data"], files["weights"], files["linear"],
-                                        str(ROOT / "resources/reference_values.csv"),
-                                        {"decimate": 5, "validation": {"peak_speed_m_s": 0.131}}, *out)  # fmt: skip
+        inp = NS(data=files["data"], forward=files["weights"], linear=files["linear"], reference=reference)
+        params = NS(identification={"decimate": 5, "validation": {"peak_speed_m_s": 0.131}})
     elif entry == INVERSE:
+        inp = NS(forward=files["weights"], inverse=files["inverse"], linear=files["linear"])
         control = {k: config["control"][k] for k in ("gains", "law", "rate_Hz")}
-        pipeline.five_frequency_study(files["weights"], files["inverse"], files["linear"], control,
-                                      config["simulation"], 0.005, *out)  # fmt: skip
+        params = NS(control=control, simulation=config["simulation"], model_sample_time_s=0.005)
     elif entry == HEAT:
-        pipeline.heat(files["testbed"], config["protocol"]["heating"], config["seed"], *out)
+        inp = NS(testbed=files["testbed"])
+        params = NS(heating=config["protocol"]["heating"], seed=config["seed"])
     elif entry == TRAINING:
+        inp = NS(data=files["data"])
         keys = ("decimate", "training_kinds", "train_fraction", "validation_fraction", "split_blocks", "forward")
-        cfg = {k: ident[k] for k in keys}
-        pipeline.train_forward_model(files["data"], cfg, files["weights"], *out)
+        params = NS(identification={k: ident[k] for k in keys})
     else:
         raise AssertionError(entry)
+    ENTRIES[entry](inp, output, params)
 
 
 LOADERS = {  # the loader of each results file, as the entry points call it
@@ -1022,6 +1033,6 @@ def test_the_unspoilt_model_files_give_the_validation_outputs(results_tree, defa
     """The control of the hammerstein_validation cases: the unspoilt tree runs through and replaces the outputs."""
     results, _ = results_tree
     run_entry(MODEL, results, default_config)
-    table = pd.read_csv(results / OUTPUTS[MODEL][0])
+    table = pd.read_csv(results / OUTPUTS[MODEL]["csv"])
     assert table["current_A"].tolist() == [0.5, 1.0]
-    assert len(pd.read_parquet(results / OUTPUTS[MODEL][2])) == 2 * 300  # 1.5 s at 1 kHz, every 5th sample
+    assert len(pd.read_parquet(results / OUTPUTS[MODEL]["predictions"])) == 2 * 300  # 1.5 s at 1 kHz, every 5th sample

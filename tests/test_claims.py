@@ -31,8 +31,8 @@ def _spec(tmp_path: Path, *rows: str) -> Path:
     return path
 
 
-def _evaluate(tables: Path, *rows: str, seat=None) -> pd.DataFrame:
-    return evaluate_claims(read_claims_spec(_spec(tables, *rows)), tables, seat).set_index("id")
+def _evaluate(tables: Path, *rows: str) -> pd.DataFrame:
+    return evaluate_claims(read_claims_spec(_spec(tables, *rows)), tables).set_index("id")
 
 
 def test_a_holding_and_a_failing_claim_with_their_evidence(tables):
@@ -91,11 +91,14 @@ def test_argmin_and_text_equality(tables):
     assert out.loc["w", "verdict"] == "does not hold" and "olc_im == cascade" in out.loc["w", "evidence"]
 
 
-def test_seat_claims_are_appended_as_section_5(tables):
-    seat = pd.DataFrame({"claim": ["a", "b"], "verdict": ["holds", "does not hold"], "evidence": ["x", "y"]})
-    out = _evaluate(tables, "hw,6,the rig works,not_testable,,,,,virtual rig", seat=seat)
-    assert list(out.index) == ["hw", "seat_1", "seat_2"]
-    assert list(out["section"]) == ["6", "5", "5"] and out.loc["seat_2", "verdict"] == "does not hold"
+def test_the_seat_claims_are_rows_of_the_spec_evaluated_like_the_others():
+    """Section 5's claims are data too: in the repository's spec, checked on the seat tables."""
+    spec = read_claims_spec(ROOT / "resources" / "claims.csv").set_index("id")
+    seat = spec[spec.index.str.startswith("seat_")]
+    assert list(seat.index) == [f"seat_{k}" for k in range(1, 9)] and set(seat["section"]) == {"5"}
+    assert set(seat["check"]) == {"compare"}
+    tables = {op.table for row in seat.itertuples() for op in (parse_operand(row.lhs), parse_operand(row.rhs))}
+    assert tables == {"table3.csv", "table4.csv", "table5.csv", "table6.csv", "ride_comfort.csv"}
 
 
 @pytest.mark.parametrize(

@@ -22,7 +22,7 @@ import pandas as pd
 import pytest
 
 from mrcascade import claims as claims_mod
-from mrcascade import outcomes, report, tables
+from mrcascade import comparison, outcomes, report, tables
 
 from .conftest import ROOT
 
@@ -58,14 +58,14 @@ def test_claim_has_its_recorded_verdict(row):
 
 
 def test_every_row_recomputed_from_the_committed_tables_has_its_recorded_outcome():
-    problems = outcomes.check_tables(TABLES, RESOURCES, seat_claims=TABLES / "claims_seat.csv")
+    problems = outcomes.check_tables(TABLES, RESOURCES)
     assert not problems, "\n".join(problems)
 
 
 def test_committed_comparison_is_computed_from_the_committed_tables(tmp_path):
-    table = tables.paper_comparison(
+    table = comparison.paper_comparison(
         tables.read_reference_values(RESOURCES / "reference_values.csv"),
-        tables.read_comparison_map(RESOURCES / "paper_comparison.csv"),
+        comparison.read_comparison_map(RESOURCES / "paper_comparison.csv"),
         TABLES,
     )
     tables.write_table(table, tmp_path / "comparison.csv")
@@ -75,7 +75,7 @@ def test_committed_comparison_is_computed_from_the_committed_tables(tmp_path):
 def test_committed_claims_are_computed_from_the_committed_tables(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)  # the evidence names the tables as the workflow does: results/tables/NAME
     spec = claims_mod.read_claims_spec("resources/claims.csv")
-    table = claims_mod.evaluate_claims(spec, "results/tables", seat_claims=pd.read_csv(TABLES / "claims_seat.csv"))
+    table = claims_mod.evaluate_claims(spec, "results/tables")
     tables.write_table(table, tmp_path / "claims.csv")
     assert (tmp_path / "claims.csv").read_bytes() == (TABLES / "claims.csv").read_bytes()
 

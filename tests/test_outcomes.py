@@ -60,7 +60,7 @@ def record(resources, kind: str, rid: str, expected: str, side: str = "") -> Non
 
 def problems(copies) -> list[str]:
     tables, resources = copies
-    return outcomes.check_tables(tables, resources, seat_claims=tables / "claims_seat.csv")
+    return outcomes.check_tables(tables, resources)
 
 
 PAPER_T3_SINE_MAX = float(

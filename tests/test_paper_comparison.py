@@ -7,7 +7,8 @@ import math
 import pandas as pd
 import pytest
 
-from mrcascade.tables import paper_comparison, read_comparison_map, read_reference_values
+from mrcascade.comparison import paper_comparison, read_comparison_map
+from mrcascade.tables import read_reference_values
 
 REF = """id,source,location,quantity,unit,value,note
 a_max,paper,Table 9,max error,kN,0.1,

@@ -4,18 +4,19 @@ rig against the testbed's own integration, and the claims logic."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
+from mrcascade.claims import evaluate_claims, read_claims_spec
 from mrcascade.control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
 from mrcascade.control.engine import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
-from mrcascade.seat.experiments import claims_table
 from mrcascade.seat.rig import SeatRig, simulate_rig
 from mrcascade.seat.vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
 from mrcascade.testbed import kernel as tk
@@ -173,15 +174,19 @@ def _t(road_values, max_e, mse):
     return pd.DataFrame({"road": road_values, "max_error_kN": max_e, "mse_kN2": mse})
 
 
-def test_claims_follow_the_tables():
+def test_the_seat_claims_of_the_spec_follow_the_tables(tmp_path):
+    """The Section 5 rows of resources/claims.csv, evaluated on made-up Tables 3-6 and comfort table."""
     roads = ["sine", "random"]
-    t3, t4 = _t(roads, [0.1, 0.1], [1e-3, 1e-3]), _t(roads, [0.2, 0.2], [2e-3, 2e-3])
-    t5, t6 = _t(roads, [0.1, 0.3], [1.2e-3, 1.3e-3]), _t(roads, [0.3, 0.2], [4e-3, 5e-3])
-    comfort = pd.DataFrame({"condition": "hot", "road": "bump30", "controller": ["passive", "olc_im", "cascade"],
-                            "wk_rms_accel_m_s2": [1.0, 1.2, 0.8]})  # fmt: skip
-    files = {"table3": "T3", "table4": "T4", "table5": "T5", "table6": "T6", "comfort": "C"}
-    c = claims_table(t3, t4, t5, t6, comfort, "bump30", files).set_index("claim")
-    v = c["verdict"].tolist()
-    assert v == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds"]
-    assert c["evidence"].iloc[2] == "T5, T6 (sine: 0.1 vs 0.3; random: 0.3 vs 0.2)"
-    assert c["evidence"].iloc[4].startswith("T4, T6 (") and c["evidence"].iloc[6].startswith("C (")
+    made = {"table3": _t(roads, [0.1, 0.1], [1e-3, 1e-3]), "table4": _t(roads, [0.2, 0.2], [2e-3, 2e-3]),
+            "table5": _t(roads, [0.1, 0.3], [1.2e-3, 1.3e-3]), "table6": _t(roads, [0.3, 0.2], [4e-3, 5e-3]),
+            "ride_comfort": pd.DataFrame({"condition": "hot", "road": "bump30",
+                                          "controller": ["passive", "olc_im", "cascade"],
+                                          "wk_rms_accel_m_s2": [1.0, 1.2, 0.8]})}  # fmt: skip
+    for name, frame in made.items():
+        frame.to_csv(tmp_path / f"{name}.csv", index=False)
+    spec = read_claims_spec(Path(__file__).resolve().parents[1] / "resources" / "claims.csv")
+    c = evaluate_claims(spec[spec["id"].str.startswith("seat_")], tmp_path).set_index("id")
+    assert c["verdict"].tolist() == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds"]
+    assert c.loc["seat_3", "evidence"].endswith("(sine: 0.1 < 0.3; random: 0.3 < 0.2; holds on 1 of 2 rows)")
+    assert c.loc["seat_5", "evidence"].startswith(f"{tmp_path}/table6.csv, {tmp_path}/table4.csv (")
+    assert c.loc["seat_7", "evidence"] == f"{tmp_path}/ride_comfort.csv (0.8 < 1)"

@@ -147,7 +147,6 @@ EXPECTED = [
     *(f"results/tables/table{k}.csv" for k in (3, 4, 5, 6)),
     *(f"results/tables/table{k}.md" for k in (3, 4, 5, 6)),
     "results/tables/ride_comfort.csv",
-    "results/tables/claims_seat.csv",
     "results/tables/temperature_sweep.csv",
     "results/figures/temperature_sweep.png",
     "results/experiments/seat.parquet",
@@ -314,8 +313,9 @@ def test_tables_have_the_promised_columns(run):
     comfort = pd.read_csv(run / "results/tables/ride_comfort.csv")
     assert len(comfort) == 2 * 4 * 3 and set(comfort["controller"]) == {"passive", "olc_im", "cascade"}
     assert (comfort["wk_rms_accel_m_s2"] > 0).all() and (comfort["piston_speed_max_m_s"] > 0).all()
-    claims = pd.read_csv(run / "results/tables/claims_seat.csv")
-    assert len(claims) == 8 and set(claims["verdict"]) <= {"holds", "does not hold"}
+    claims = pd.read_csv(run / "results/tables/claims.csv").set_index("id")
+    seat = claims[claims.index.str.startswith("seat_")]
+    assert len(seat) == 8 and set(seat["verdict"]) <= {"holds", "does not hold"}
     sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
     assert len(sweep) == 2 * 3 and sweep["temperature_C"].iloc[0] == 25.0
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
@@ -332,8 +332,9 @@ def test_tables_have_the_promised_columns(run):
 
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
+    "table_markdown",
 }  # fmt: skip
-REPORT_RULES = {"paper_comparison", "fig_paper_comparison", "claims", "replication_summary"}
+REPORT_RULES = {"paper_comparison", "fig_paper_comparison", "claims", "replication_summary", "table_markdown"}
 SEAT_RULES = {
     "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
     "record_seat", *REPORT_RULES,
@@ -397,7 +398,7 @@ FIGURE_RULES = {
         ),
         (
             "simulation:\n  five_frequency:\n    cycles: 5\n",
-            {"five_frequency_study", "fig_five_frequency", "record_simulation"},
+            {"five_frequency_study", "fig_five_frequency", "record_simulation", "table_markdown"},
             {"five_frequency_study"},
         ),
         (

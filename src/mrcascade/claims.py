@@ -201,9 +201,7 @@ def referenced_tables(spec: pd.DataFrame) -> list[str]:
     return sorted({op.table for op in _compare_operands(spec) if op.kind == "ref"})
 
 
-def evaluate_claims(
-    spec: pd.DataFrame, tables_dir: str | os.PathLike, seat_claims: pd.DataFrame | None = None
-) -> pd.DataFrame:
+def evaluate_claims(spec: pd.DataFrame, tables_dir: str | os.PathLike) -> pd.DataFrame:
     """Check every claim of ``spec`` on the tables of ``tables_dir``.
 
     Parameters
@@ -212,9 +210,6 @@ def evaluate_claims(
         A spec from :func:`read_claims_spec`.
     tables_dir : str or path-like
         Folder of the result tables (``results/tables``); the evidence names files under it.
-    seat_claims : pandas.DataFrame, optional
-        Section 5 claims with columns ``claim, verdict, evidence`` (``results/tables/claims_seat.csv``),
-        appended with section ``5`` and ids ``seat_1``, ``seat_2``, ...
 
     Returns
     -------
@@ -234,10 +229,7 @@ def evaluate_claims(
     """
     tables = _read_tables(spec, Path(tables_dir))
     rows = [_verdict_row(claim, tables, Path(tables_dir)) for claim in spec.itertuples(index=False)]
-    out = pd.DataFrame(rows, columns=list(COLUMNS))
-    if seat_claims is not None:
-        out = pd.concat([out, _seat_rows(seat_claims)], ignore_index=True)
-    return out
+    return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
 # --------------------------------------------------------------------------- spec
@@ -411,15 +403,3 @@ def _detail(lhs: _Side, op: str, rhs: _Side, factor: float, ok: np.ndarray) -> s
     labels = lhs.labels if lhs.rows else rhs.labels
     detail = "; ".join(f"{label}: {s}" for label, s in zip(labels, sides, strict=True))
     return detail if ok.all() else f"{detail}; holds on {int(ok.sum())} of {ok.size} rows"
-
-
-def _seat_rows(seat_claims: pd.DataFrame) -> pd.DataFrame:
-    missing = [c for c in ("claim", "verdict", "evidence") if c not in seat_claims.columns]
-    if missing:
-        raise ValueError(f"seat claims: missing column(s) {missing}")
-    n = len(seat_claims)
-    return pd.DataFrame({
-        "id": [f"seat_{k}" for k in range(1, n + 1)], "section": ["5"] * n,
-        "claim": seat_claims["claim"].to_numpy(), "verdict": seat_claims["verdict"].to_numpy(),
-        "evidence": seat_claims["evidence"].to_numpy(),
-    })  # fmt: skip

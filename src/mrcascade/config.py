@@ -159,7 +159,7 @@ def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) 
         raise ConfigError("config key simulation.five_frequency.settle_cycles: must be below its cycles")
     seat = config["seat"]
     roads = seat["roads"]
-    for key in ("table_roads", "comfort_claim_road", "fig16_road", "fig17_road"):
+    for key in ("table_roads", "fig16_road", "fig17_road"):
         names = seat[key] if isinstance(seat[key], list) else [seat[key]]
         unknown = [n for n in names if n not in roads]
         if unknown:

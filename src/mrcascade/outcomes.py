@@ -124,25 +124,23 @@ def coverage_problems(comparison: pd.DataFrame, claims: pd.DataFrame, expected: 
     return out
 
 
-def check_tables(
-    tables_dir: str | os.PathLike, resources_dir: str | os.PathLike, seat_claims: str | os.PathLike | None = None
-) -> list[str]:
+def check_tables(tables_dir: str | os.PathLike, resources_dir: str | os.PathLike) -> list[str]:
     """Recompute the paper comparison and the claims from the tables of ``tables_dir`` row by row and
     check every row against ``resources_dir/expected_outcomes.csv``.  An error computing a row (a
     missing table or column, a failing query) is a problem naming the row, as is every mismatch.
     """
     from . import claims as claims_mod
-    from . import tables
+    from . import comparison, tables
 
     res = Path(resources_dir)
     expected = read_expected_outcomes(res / "expected_outcomes.csv")
     ref = tables.read_reference_values(res / "reference_values.csv")
-    cmap = tables.read_comparison_map(res / "paper_comparison.csv")
+    cmap = comparison.read_comparison_map(res / "paper_comparison.csv")
     problems, comparison_rows = [], []
     for k in range(len(cmap)):
         rid = cmap["id"].iloc[k]
         try:
-            row = tables.paper_comparison(ref, cmap.iloc[[k]], tables_dir).iloc[0]
+            row = comparison.paper_comparison(ref, cmap.iloc[[k]], tables_dir).iloc[0]
         except (ValueError, KeyError, OSError) as err:
             problems.append(f"number {rid}: error: {err}")
             comparison_rows.append({"id": rid})
@@ -163,12 +161,5 @@ def check_tables(
         problem = claim_problem(row, expected.get(("claim", cid)))
         if problem:
             problems.append(problem)
-    if seat_claims is not None:
-        seat = claims_mod.evaluate_claims(spec.iloc[0:0], tables_dir, seat_claims=pd.read_csv(seat_claims))
-        for row in seat.to_dict("records"):
-            claim_ids.append(row["id"])
-            problem = claim_problem(row, expected.get(("claim", row["id"])))
-            if problem:
-                problems.append(problem)
     problems += coverage_problems(pd.DataFrame(comparison_rows), pd.DataFrame({"id": claim_ids}), expected)
     return problems

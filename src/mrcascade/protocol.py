@@ -13,6 +13,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 
 from .data import DamperData
 from .signals import Excitation, current_step_test, sine_stroke
@@ -118,3 +119,55 @@ def heat_testbed(testbed: Testbed, heating_cfg: dict, seed: int) -> HeatingResul
         float(np.mean(f["force_damper_N"].to_numpy() * f["velocity_true_m_s"].to_numpy())),
         float(np.mean(i * i * r_coil)),
     )
+
+
+# --------------------------------------------------------------------------- Table 1
+
+
+def sine_fit(t: np.ndarray, x: np.ndarray, frequency_Hz: float) -> float:
+    """Amplitude of the least-squares fit ``a sin(wt) + b cos(wt) + c`` to ``x`` (unit of ``x``)."""
+    w = 2 * math.pi * frequency_Hz
+    basis = np.column_stack([np.sin(w * t), np.cos(w * t), np.ones_like(t)])
+    (a, b, _), *_ = np.linalg.lstsq(basis, x, rcond=None)
+    return float(math.hypot(a, b))
+
+
+def _reference(ref: pd.DataFrame, key: str) -> float:
+    from .tables import reference
+
+    return reference(ref, key)
+
+
+def table1(room: DamperData, ref: pd.DataFrame, ramp_cycles: float) -> pd.DataFrame:
+    """Per stroke frequency: amplitude and maximum piston speed measured on the generated
+    sinusoidal tests after their ramp-in (median over the currents), beside Table 1.
+
+    ``amplitude_mm``: half the peak-to-peak measured (encoder) displacement.
+    ``max_speed_m_s``: largest |measured velocity|, the filtered derivative of
+    the encoder, as the rig reports it (encoder steps add a few mm/s of ripple).
+    ``fitted_speed_m_s``: ``2 pi f`` times the amplitude of a sine fitted to the
+    measured displacement, the speed of the stroke itself.
+    """
+    sine = room.frame[room.frame["kind"] == "sine"]
+    rows = []
+    for f, group in sine.groupby("frequency_Hz", sort=True):
+        amps, speeds, fitted = [], [], []
+        for _, test in group.groupby("test_id", sort=False):
+            test = test[test["time_s"] >= ramp_cycles / f]
+            t, x = test["time_s"].to_numpy(), test["displacement_m"].to_numpy()
+            amps.append(0.5 * (x.max() - x.min()) * 1e3)
+            speeds.append(np.abs(test["velocity_m_s"].to_numpy()).max())
+            fitted.append(2 * math.pi * f * sine_fit(t, x, f))
+        key = f"f{f:.2f}"
+        rows.append(
+            {
+                "frequency_Hz": f,
+                "amplitude_mm": float(np.median(amps)),
+                "amplitude_mm_paper": _reference(ref, f"table1_amplitude_{key}"),
+                "max_speed_m_s": float(np.median(speeds)),
+                "fitted_speed_m_s": float(np.median(fitted)),
+                "max_speed_m_s_paper": _reference(ref, f"table1_speed_{key}"),
+                "tests": len(amps),
+            }
+        )
+    return pd.DataFrame(rows)

@@ -396,3 +396,10 @@ def _scalars_column(batch: pa.RecordBatch) -> pa.Array | None:
 def _list_lengths(column: pa.Array) -> np.ndarray:
     """Per-row list lengths, 0 for null rows."""
     return pc.fill_null(pc.list_value_length(column), 0).to_numpy(zero_copy_only=False)
+
+
+def present_views(views: dict, frame) -> dict:
+    """The views with only the channels ``frame`` has (a views list names every model's channels); empty
+    views dropped."""
+    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
+    return {title: cols for title, cols in present.items() if cols}

@@ -99,3 +99,10 @@ def log_to(path: str | os.PathLike) -> logging.Logger:
 
     sys.excepthook = log_uncaught
     return log
+
+
+def run_rule(snakemake, entry) -> None:
+    """A rule script's whole body: log to the rule's log file, then call the stage entry point ``entry`` with
+    the rule's named ``input``, ``output`` and ``params``."""
+    log_to(snakemake.log[0])
+    entry(snakemake.input, snakemake.output, snakemake.params)

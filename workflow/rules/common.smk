@@ -65,7 +65,6 @@ def all_targets():
         *expand("results/recordings/simulation_{name}.rrd", name=["section4", "five_frequency"]),
         *expand("results/tables/table{k}.csv", k=[3, 4, 5, 6]),
         "results/tables/ride_comfort.csv",
-        "results/tables/claims_seat.csv",
         "results/tables/temperature_sweep.csv",
         "results/figures/temperature_sweep.png",
         *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
@@ -77,7 +76,21 @@ def all_targets():
         *expand("results/recordings/identification_{name}.rrd", name=["forward", "ablation", "hammerstein", "inverse"]),
         *expand("results/data/{condition}.parquet", condition=CONDITIONS),
         *expand("results/recordings/{dataset}.rrd", dataset=DATASETS),
+        *expand("results/tables/{name}.md", name=TABLES),
     ]
+
+
+# Every table (results/tables/NAME.csv), each with a Markdown view (results/tables/NAME.md) made of its rows and
+# its report caption (workflow/report/NAME.rst, unless named here).
+TABLES = [
+    "testbed_calibration", "measured_validation", "table1", "testbed_characteristics", "forward_model",
+    "forward_model_by_test", "forward_ablation", "hidden_layer_study", "linear_block", "linear_block_orders",
+    "hammerstein_validation", "measured_forward_model", "inverse_model", "inverse_tracking", "controller_poles",
+    "control_rate", "table2", "section4_motion", "section4_variants", "five_frequency", "table3", "table4", "table5",
+    "table6", "ride_comfort", "temperature_sweep", "paper_comparison", "claims",
+]  # fmt: skip
+TABLE_CAPTIONS = {f"table{k}": "table3_6" for k in (3, 4, 5, 6)}
+REPORT_DIR = str(Path(workflow.basedir) / "workflow" / "report")  # the captions, beside the Snakefile
 
 
 # Every figure the DAG draws (PNG; each also has a PDF where the paper has the figure).
@@ -116,8 +129,7 @@ with open("resources/paper_comparison.csv", newline="") as _f:
 CLAIM_TABLES = [f"results/tables/{name}" for name in referenced_tables(read_claims_spec("resources/claims.csv"))]
 SEAT_SETTINGS = subset(config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road")))
 SEAT_SWEEP_SETTINGS = subset(
-    config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads",
-                                                             "comfort_claim_road"))
-)  # fmt: skip
+    config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads"))
+)
 SEAT_SIMULATION_SETTINGS = subset(config["simulation"], "band_limit", "current_range_A", "observer_pole_factor")
 SEAT_RECORDING_SAMPLE_TIME_S = config["seat"]["record_every"] / config["control"]["rate_Hz"]

@@ -7,7 +7,6 @@ rule calibrate_testbed:
     output:
         testbed="results/testbed/calibrated_testbed.json",
         table=report("results/tables/testbed_calibration.csv", caption="../report/testbed_calibration.rst", category="Testbed"),
-        md="results/tables/testbed_calibration.md",
         fit="results/testbed/calibration_fit.parquet",
     log:
         "logs/testbed/calibrate_testbed.log",
@@ -57,6 +56,7 @@ rule generate_data:
     params:
         protocol=config["protocol"],
         seed=config["seed"],
+        condition=lambda wildcards: wildcards.condition,
     conda:
         "../../envs/environment.yaml"
     priority: 10  # on the critical path: the studies and figures fill the other core
@@ -96,7 +96,6 @@ rule validate_measured:
         linear="results/models/linear_block.json",
     output:
         csv=report("results/tables/measured_validation.csv", caption="../report/measured_validation.rst", category="Testbed"),
-        md="results/tables/measured_validation.md",
     log:
         "logs/tables/measured_validation.log",
     params:
@@ -117,7 +116,6 @@ rule table1:
         reference="resources/reference_values.csv",
     output:
         csv=report("results/tables/table1.csv", caption="../report/table1.rst", category="Tables"),
-        md="results/tables/table1.md",
     log:
         "logs/tables/table1.log",
     params:
@@ -144,7 +142,6 @@ rule testbed_characteristics:
             caption="../report/testbed_characteristics.rst",
             category="Testbed",
         ),
-        md="results/tables/testbed_characteristics.md",
     log:
         "logs/tables/testbed_characteristics.log",
     params:

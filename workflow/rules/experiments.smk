@@ -12,17 +12,10 @@ rule seat_experiments:
         reference="resources/reference_values.csv",
     output:
         table3=report("results/tables/table3.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table3_md="results/tables/table3.md",
         table4=report("results/tables/table4.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table4_md="results/tables/table4.md",
         table5=report("results/tables/table5.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table5_md="results/tables/table5.md",
         table6=report("results/tables/table6.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table6_md="results/tables/table6.md",
         comfort=report("results/tables/ride_comfort.csv", caption="../report/ride_comfort.rst", category="Experiments"),
-        comfort_md="results/tables/ride_comfort.md",
-        claims=report("results/tables/claims_seat.csv", caption="../report/claims_seat.rst", category="Experiments"),
-        claims_md="results/tables/claims_seat.md",
         series="results/experiments/seat.parquet",
     log:
         "logs/experiments/seat_experiments.log",
@@ -54,7 +47,6 @@ rule seat_temperature_sweep:
         table=report(
             "results/tables/temperature_sweep.csv", caption="../report/temperature_sweep.rst", category="Experiments"
         ),
-        table_md="results/tables/temperature_sweep.md",
     log:
         "logs/experiments/seat_temperature_sweep.log",
     params:
@@ -85,7 +77,7 @@ rule fig14:
     params:
         roads=config["seat"]["table_roads"],
         condition="room",
-        title="Damping force tracking at room temperature",
+        title=config["figures"]["titles"]["fig14"],
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -108,7 +100,7 @@ rule fig15:
     params:
         roads=config["seat"]["table_roads"],
         condition="hot",
-        title="Damping force tracking at high temperature",
+        title=config["figures"]["titles"]["fig15"],
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -131,7 +123,7 @@ rule fig16:
     params:
         road=config["seat"]["fig16_road"],
         condition="hot",
-        title="Seat suspension on continuous bumps at 10 km/h, high temperature",
+        title=config["figures"]["titles"]["fig16"],
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -154,7 +146,7 @@ rule fig17:
     params:
         road=config["seat"]["fig17_road"],
         condition="hot",
-        title="Seat suspension on continuous bumps at 30 km/h, high temperature",
+        title=config["figures"]["titles"]["fig17"],
     conda:
         "../../envs/environment.yaml"
     threads: 1

@@ -17,7 +17,6 @@ rule train_forward_model:
         ablation=report(
             "results/tables/forward_ablation.csv", caption="../report/forward_ablation.rst", category="Identification"
         ),
-        ablation_md="results/tables/forward_ablation.md",
         ablation_predictions="results/identification/ablation_predictions.parquet",
     log:
         "logs/identification/train_forward_model.log",
@@ -60,12 +59,8 @@ rule forward_model_table:
         withheld="results/identification/forward_withheld_errors.csv",
     output:
         csv=report("results/tables/forward_model.csv", caption="../report/forward_model.rst", category="Identification"),
-        md="results/tables/forward_model.md",
     log:
         "logs/identification/forward_model_table.log",
-    params:
-        identification=FORWARD_SETTINGS,
-        frequency_Hz=WITHHELD_FREQUENCY_HZ,
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -110,6 +105,7 @@ rule hidden_layer_trial:
         identification=FORWARD_SETTINGS,
         free_run=config["identification"]["hidden_study"]["free_run"],
         decimate=config["identification"]["hidden_study"]["decimate"],
+        n_hidden=lambda wildcards: int(wildcards.q),
     wildcard_constraints:
         q=r"\d+",
     conda:
@@ -129,7 +125,6 @@ rule hidden_layer_study:
         csv=report(
             "results/tables/hidden_layer_study.csv", caption="../report/hidden_layer_study.rst", category="Identification"
         ),
-        md="results/tables/hidden_layer_study.md",
     log:
         "logs/identification/hidden_layer_study.log",
     conda:
@@ -194,12 +189,10 @@ rule identify_linear_block:
     output:
         model="results/models/linear_block.json",
         csv=report("results/tables/linear_block.csv", caption="../report/linear_block.rst", category="Identification"),
-        md="results/tables/linear_block.md",
         orders_csv=report(
             "results/tables/linear_block_orders.csv", caption="../report/linear_block_orders.rst",
             category="Identification",
         ),
-        orders_md="results/tables/linear_block_orders.md",
     log:
         "logs/identification/identify_linear_block.log",
     params:
@@ -227,7 +220,6 @@ rule hammerstein_validation:
             caption="../report/hammerstein_validation.rst",
             category="Identification",
         ),
-        md="results/tables/hammerstein_validation.md",
         predictions="results/identification/hammerstein_predictions.parquet",
     log:
         "logs/identification/hammerstein_validation.log",
@@ -294,7 +286,6 @@ rule train_measured_forward:
             caption="../report/measured_forward_model.rst",
             category="Identification",
         ),
-        errors_md="results/tables/measured_forward_model.md",
     log:
         "logs/identification/train_measured_forward.log",
     params:
@@ -317,11 +308,9 @@ rule train_inverse_model:
         model="results/models/inverse.npz",
         sidecar="results/models/inverse.json",
         errors=report("results/tables/inverse_model.csv", caption="../report/inverse_model.rst", category="Identification"),
-        errors_md="results/tables/inverse_model.md",
         tracking=report(
             "results/tables/inverse_tracking.csv", caption="../report/inverse_tracking.rst", category="Identification"
         ),
-        tracking_md="results/tables/inverse_tracking.md",
         predictions="results/identification/inverse_predictions.parquet",
     log:
         "logs/identification/train_inverse_model.log",

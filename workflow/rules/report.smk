@@ -10,7 +10,6 @@ rule paper_comparison:
         table=report(
             "results/tables/paper_comparison.csv", caption="../report/paper_comparison.rst", category="Report"
         ),
-        table_md="results/tables/paper_comparison.md",
     log:
         "logs/tables/paper_comparison.log",
     conda:
@@ -48,10 +47,8 @@ rule claims:
     input:
         spec="resources/claims.csv",
         tables=CLAIM_TABLES,
-        seat="results/tables/claims_seat.csv",
     output:
         table=report("results/tables/claims.csv", caption="../report/claims.rst", category="Report"),
-        table_md="results/tables/claims.md",
     log:
         "logs/tables/claims.log",
     conda:
@@ -62,6 +59,30 @@ rule claims:
         runtime=5,
     script:
         "../scripts/claims.py"
+
+
+rule table_markdown:
+    input:
+        table="results/tables/{name}.csv",
+        caption=lambda wildcards: f"{REPORT_DIR}/{TABLE_CAPTIONS.get(wildcards.name, wildcards.name)}.rst",
+    output:
+        "results/tables/{name}.md",
+    log:
+        "logs/tables/{name}_markdown.log",
+    params:
+        # the values the captions quote; derived from the input (a function of it), so a config change alone
+        # does not rewrite the views: a value that matters reruns the table itself, and with it its view
+        config=lambda wildcards, input: config,
+    wildcard_constraints:
+        name="|".join(TABLES),
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    script:
+        "../scripts/table_markdown.py"
 
 
 rule replication_summary:

@@ -10,9 +10,7 @@ rule controller_analysis:
         poles=report(
             "results/tables/controller_poles.csv", caption="../report/controller_poles.rst", category="Controller"
         ),
-        poles_md="results/tables/controller_poles.md",
         rate=report("results/tables/control_rate.csv", caption="../report/control_rate.rst", category="Controller"),
-        rate_md="results/tables/control_rate.md",
     log:
         "logs/simulation/controller_analysis.log",
     params:
@@ -37,15 +35,12 @@ rule section4_simulation:
         reference="resources/reference_values.csv",
     output:
         table2=report("results/tables/table2.csv", caption="../report/table2.rst", category="Simulation"),
-        table2_md="results/tables/table2.md",
         motion=report(
             "results/tables/section4_motion.csv", caption="../report/section4_motion.rst", category="Simulation"
         ),
-        motion_md="results/tables/section4_motion.md",
         variants=report(
             "results/tables/section4_variants.csv", caption="../report/section4_variants.rst", category="Simulation"
         ),
-        variants_md="results/tables/section4_variants.md",
         series="results/simulation/section4.parquet",
     log:
         "logs/simulation/section4_simulation.log",
@@ -74,7 +69,6 @@ rule five_frequency_study:
         table=report(
             "results/tables/five_frequency.csv", caption="../report/five_frequency.rst", category="Simulation"
         ),
-        table_md="results/tables/five_frequency.md",
         series="results/simulation/five_frequency.parquet",
     log:
         "logs/simulation/five_frequency_study.log",
@@ -103,7 +97,7 @@ rule fig11:
         "logs/figures/fig11.log",
     params:
         signal="fig11",
-        title="y* = 2.5 sin(2π·5 t) kN",
+        title=config["figures"]["titles"]["fig11"],
     conda:
         "../../envs/environment.yaml"
     threads: 1
@@ -125,7 +119,7 @@ rule fig12:
         "logs/figures/fig12.log",
     params:
         signal="fig12",
-        title="y* = 1 − 2 sin(2 − cos(2π·0.5 t) − cos(2π·3 t)) kN",
+        title=config["figures"]["titles"]["fig12"],
     conda:
         "../../envs/environment.yaml"
     threads: 1

@@ -204,7 +204,7 @@ properties:
     type: object
     additionalProperties: false
     required: [fig02_currents_A, fig02_frequency_Hz, fig05_currents_A, fig05_frequency_Hz, fig06_frequency_Hz,
-               fig06_current_A, fig09_test]
+               fig06_current_A, fig09_test, titles]
     properties:
       fig02_currents_A: {$ref: "#/$defs/currents"}
       fig02_frequency_Hz: {$ref: "#/$defs/frequency"}
@@ -213,6 +213,17 @@ properties:
       fig06_frequency_Hz: {$ref: "#/$defs/frequency"}
       fig06_current_A: {$ref: "#/$defs/current"}
       fig09_test: {type: string, minLength: 1}
+      titles:
+        type: object
+        additionalProperties: false
+        required: [fig11, fig12, fig14, fig15, fig16, fig17]
+        properties:
+          fig11: {type: string}
+          fig12: {type: string}
+          fig14: {type: string}
+          fig15: {type: string}
+          fig16: {type: string}
+          fig17: {type: string}
 
   identification:
     type: object
@@ -373,7 +384,7 @@ properties:
     additionalProperties: false
     required: [rig, base_motion, vehicle, smc, project_desired, passive_current_A, reference_filter_Hz, desired_lag_s,
                record_every,
-               roads, table_roads, comfort_claim_road, fig16_road, fig17_road, temperature_sweep]
+               roads, table_roads, fig16_road, fig17_road, temperature_sweep]
     properties:
       rig:
         type: object
@@ -440,7 +451,6 @@ properties:
             start_m: {$ref: "#/$defs/nonnegative"}
           additionalProperties: false
       table_roads: {type: array, minItems: 1, uniqueItems: true, items: {type: string}}
-      comfort_claim_road: {type: string}
       fig16_road: {type: string}
       fig17_road: {type: string}
       temperature_sweep:

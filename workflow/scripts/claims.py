@@ -1,11 +1,4 @@
-from mrcascade.pipeline import claims
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.report import claims
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-claims(
-    snakemake.input.spec,
-    list(snakemake.input.tables),
-    snakemake.input.seat,
-    snakemake.output.table,
-    snakemake.output.table_md,
-)
+run_rule(snakemake, claims)

@@ -1,5 +1,8 @@
-from mrcascade.pipeline import fig09
+import pandas as pd
+
+from mrcascade.figures import fig09
 from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
-fig09(snakemake.input[0], snakemake.params.test_id, [snakemake.output.pdf, snakemake.output.png])
+paths = [snakemake.output.pdf, snakemake.output.png]
+fig09(pd.read_parquet(snakemake.input[0]), snakemake.params.test_id, paths)

@@ -1,5 +1,8 @@
-from mrcascade.pipeline import fig_five_frequency
+import pandas as pd
+
+from mrcascade.figures import five_frequency
 from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
-fig_five_frequency(snakemake.input[0], [snakemake.output.pdf, snakemake.output.png])
+paths = [snakemake.output.pdf, snakemake.output.png]
+five_frequency(pd.read_csv(snakemake.input[0]), paths)

@@ -4,4 +4,5 @@ from mrcascade.figures import paper_comparison
 from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
-paper_comparison(pd.read_csv(snakemake.input[0]), [snakemake.output.pdf, snakemake.output.png])
+paths = [snakemake.output.pdf, snakemake.output.png]
+paper_comparison(pd.read_csv(snakemake.input[0]), paths)

@@ -1,5 +1,8 @@
-from mrcascade.pipeline import fig_temperature_sweep
+import pandas as pd
+
+from mrcascade.figures import temperature_sweep
 from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
-fig_temperature_sweep(snakemake.input[0], [snakemake.output.pdf, snakemake.output.png])
+paths = [snakemake.output.pdf, snakemake.output.png]
+temperature_sweep(pd.read_csv(snakemake.input[0]), paths)

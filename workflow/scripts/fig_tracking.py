@@ -1,7 +1,8 @@
-from mrcascade.pipeline import fig_tracking
+import pandas as pd
+
+from mrcascade.figures import tracking
 from mrcascade.workflow_support import log_to
 
 log_to(snakemake.log[0])
-fig_tracking(
-    snakemake.input[0], snakemake.params.signal, snakemake.params.title, [snakemake.output.pdf, snakemake.output.png]
-)
+paths = [snakemake.output.pdf, snakemake.output.png]
+tracking(pd.read_parquet(snakemake.input[0]), snakemake.params.signal, snakemake.params.title, paths)

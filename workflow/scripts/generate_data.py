@@ -1,12 +1,4 @@
-from mrcascade.pipeline import generate
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.testbed import generate
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-generate(
-    snakemake.input.testbed,
-    snakemake.input.get("hot_state"),
-    snakemake.params.protocol,
-    snakemake.wildcards.condition,
-    snakemake.params.seed,
-    snakemake.output[0],
-)
+run_rule(snakemake, generate)

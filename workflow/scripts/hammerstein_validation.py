@@ -1,14 +1,4 @@
-from mrcascade.pipeline import hammerstein_validation
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.identification import hammerstein_validation
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-hammerstein_validation(
-    snakemake.input.data,
-    snakemake.input.forward,
-    snakemake.input.linear,
-    snakemake.input.reference,
-    snakemake.params.identification,
-    snakemake.output.csv,
-    snakemake.output.md,
-    snakemake.output.predictions,
-)
+run_rule(snakemake, hammerstein_validation)

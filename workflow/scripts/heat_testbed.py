@@ -1,11 +1,4 @@
-from mrcascade.pipeline import heat
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.testbed import heat
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-heat(
-    snakemake.input.testbed,
-    snakemake.params.heating,
-    snakemake.params.seed,
-    snakemake.output.data,
-    snakemake.output.state,
-)
+run_rule(snakemake, heat)

@@ -1,5 +1,4 @@
-from mrcascade.pipeline import hidden_layer_study
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.identification import hidden_layer_study
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-hidden_layer_study(list(snakemake.input), snakemake.output.csv, snakemake.output.md)
+run_rule(snakemake, hidden_layer_study)

@@ -1,5 +1,4 @@
-from mrcascade.pipeline import record
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.testbed import record_data
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-record(snakemake.input[0], snakemake.params.views, snakemake.output[0])
+run_rule(snakemake, record_data)

@@ -1,5 +1,4 @@
-from mrcascade.pipeline import record_simulation
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.simulation import record_simulation
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-record_simulation(snakemake.input[0], snakemake.params.views, snakemake.params.sample_time_s, snakemake.output[0])
+run_rule(snakemake, record_simulation)

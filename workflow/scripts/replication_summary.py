@@ -1,11 +1,4 @@
-from mrcascade.report import write_replication_summary
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.report import replication_summary
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-write_replication_summary(
-    snakemake.input.comparison,
-    snakemake.input.claims,
-    snakemake.input.errata,
-    list(snakemake.input.figures),
-    snakemake.output[0],
-)
+run_rule(snakemake, replication_summary)

@@ -1,11 +1,4 @@
-from mrcascade.pipeline import table1
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.testbed import table_1
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-table1(
-    snakemake.input.data,
-    snakemake.input.reference,
-    snakemake.params.ramp_cycles,
-    snakemake.output.csv,
-    snakemake.output.md,
-)
+run_rule(snakemake, table_1)

@@ -1,7 +1,4 @@
-from mrcascade.pipeline import train_forward_withheld
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.identification import train_forward_withheld
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-train_forward_withheld(
-    snakemake.input.data, snakemake.params.identification, snakemake.params.frequency_Hz, snakemake.output[0]
-)
+run_rule(snakemake, train_forward_withheld)

@@ -1,11 +1,4 @@
-from mrcascade.pipeline import train_measured_forward
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.identification import train_measured_forward
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-train_measured_forward(
-    list(snakemake.input.files),
-    snakemake.params.identification,
-    snakemake.output.model,
-    snakemake.output.errors,
-    snakemake.output.errors_md,
-)
+run_rule(snakemake, train_measured_forward)

@@ -1,14 +1,4 @@
-from mrcascade.pipeline import validate_measured
-from mrcascade.workflow_support import log_to
+from mrcascade.stages.identification import validate_measured
+from mrcascade.workflow_support import run_rule
 
-log_to(snakemake.log[0])
-validate_measured(
-    snakemake.input.testbed,
-    list(snakemake.input.files),
-    list(snakemake.input.calibration_files),
-    snakemake.output.csv,
-    snakemake.output.md,
-    snakemake.input.forward,
-    snakemake.input.linear,
-    snakemake.params.sample_time_s,
-)
+run_rule(snakemake, validate_measured)

@@ -396,3 +396,65 @@ def variant_rows(setup: TrackingSetup, case: TrackingCase, spec: Mapping, noise_
         )
         rows.append({"signal": case.signal, "variant": label, **m})
     return rows
+
+
+# --------------------------------------------------------------------------- Table 2 and the five-frequency study
+
+
+@dataclass(frozen=True, eq=False)
+class Section4Result:
+    """Table 2 (one row per reference and controller), the piston-motion candidates, the cascade's
+    variants and every run's time series."""
+
+    table2: pd.DataFrame
+    motion: pd.DataFrame
+    variants: pd.DataFrame
+    series: pd.DataFrame
+
+
+def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: int,
+                 controllers: Sequence[str] = ("cascade", "olc_im")) -> Section4Result:  # fmt: skip
+    """Table 2: each reference of ``setup.settings["references"]`` tracked by each controller on the
+    Hammerstein model, with the paper's values (``ref``, :func:`~mrcascade.tables.read_reference_values`)
+    beside the cascade and their ratios; the motion candidates and the cascade's variants."""
+    from ..tables import reference
+
+    base = float(setup.settings["percent_base_N"])
+    rows, candidates, variants, frames = [], [], [], []
+    for signal, spec in setup.settings["references"].items():
+        cases, cand = track_reference(setup, signal, spec, spec["duration_s"], spec["settle_s"], controllers)
+        candidates.append(cand)
+        for case in cases:
+            row = {"signal": signal, "controller": case.controller, **case.metrics(base)}
+            if case.controller == "cascade":
+                paper = (("max_error_kN", "max_error"), ("error_pct", "error_pct"), ("mse_kN2", "mse"))
+                row.update({f"paper_{q}": reference(ref, f"table2_{signal}_{k}") for q, k in paper})
+            rows.append(row)
+            frames.append(case.frame())
+        variants += variant_rows(setup, cases[0], spec, noise_N, seed)
+    table = pd.DataFrame(rows)
+    for q in ("max_error_kN", "mse_kN2"):
+        table[f"ratio_{q}"] = table[q] / table[f"paper_{q}"]
+    return Section4Result(table, pd.concat(candidates, ignore_index=True), pd.DataFrame(variants),
+                          pd.concat(frames, ignore_index=True))  # fmt: skip
+
+
+def five_frequency_study(setup: TrackingSetup, controllers: Sequence[str] = ("cascade", "olc_im"),
+                         ) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """The sinusoidal reference at each frequency of ``setup.settings["five_frequency"]``, tracked by each
+    controller; returns the table and the time series (every ``record_every``-th sample)."""
+    study = setup.settings["five_frequency"]
+    base = float(setup.settings["percent_base_N"])
+    keep = int(setup.settings["record_every"])
+    rows, frames = [], []
+    for f in study["frequencies_Hz"]:
+        spec = {"kind": "sine", "amplitude_N": float(study["amplitude_N"]), "frequency_Hz": float(f)}
+        cases, cand = track_reference(setup, f"sine_{f:g}Hz", spec, study["cycles"] / f, study["settle_cycles"] / f,
+                                      controllers)  # fmt: skip
+        chosen = cand[cand["chosen"]].iloc[0]
+        for case in cases:
+            rows.append({"frequency_Hz": float(f), "controller": case.controller, **case.metrics(base),
+                         "lead_ms": chosen["lead_ms"], "peak_speed_m_s": case.motion.peak_speed_m_s,
+                         "stroke_mm": 1e3 * case.motion.stroke_m})  # fmt: skip
+            frames.append(case.frame().iloc[::keep])
+    return pd.DataFrame(rows), pd.concat(frames, ignore_index=True)

@@ -250,3 +250,26 @@ def ablation_predictions(ident: ForwardIdentification) -> pd.DataFrame:
         "force_N": f["force_N"].to_numpy(),
         "static_N": ident.static.network.predict(forward_features(f, feedback=False)),
     })  # fmt: skip
+
+
+def hidden_layer_table(trials: pd.DataFrame) -> pd.DataFrame:
+    """One row per hidden-layer size from the trials' :func:`forward_errors` (with ``n_hidden`` and
+    ``model_rate_Hz`` columns): NRMSE of both networks one step ahead and in free run on the test
+    segments (``nrmse_*``) and on the validation segments (``*_validation``), the one-step normalised
+    MSE, and ``selected``: the smallest free-run validation NRMSE of the free-run-trained network (the size
+    is selected on validation data only)."""
+    parts = []
+    for part, suffix in (("test", ""), ("validation", "_validation")):
+        rows = trials[trials["part"] == part]
+        wide = rows.pivot_table(index="n_hidden", columns=["network", "mode"], values="nrmse")
+        wide.columns = [f"nrmse_{'free_run_trained' if n.startswith('free') else 'one_step_trained'}_"
+                        f"{m.replace('-', '_')}{suffix}" for n, m in wide.columns]  # fmt: skip
+        nmse = rows[(rows["network"] == "one-step trained") & (rows["mode"] == "one-step")].set_index("n_hidden")
+        wide[f"normalised_mse_one_step{suffix}"] = nmse["normalised_mse"]
+        parts.append(wide)
+    wide = pd.concat(parts, axis=1)
+    wide["model_rate_Hz"] = trials.groupby("n_hidden")["model_rate_Hz"].first()
+    wide = wide.reset_index().sort_values("n_hidden")
+    best = int(wide.loc[wide["nrmse_free_run_trained_free_run_validation"].idxmin(), "n_hidden"])
+    wide["selected"] = wide["n_hidden"] == best
+    return wide

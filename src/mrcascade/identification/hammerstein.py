@@ -154,3 +154,21 @@ __all__ = [
     "segment_starts",
     "validation_errors",
 ]
+
+
+def hammerstein_nrmse(model, frame: pd.DataFrame) -> pd.DataFrame:
+    """One-step and free-run NRMSE (dimensionless) of a Hammerstein model on every test of ``frame``.
+
+    One step: the network on the measured previous force, then the linear block; free run: the
+    network on its own previous output, then the linear block.  Column ``file`` is ``{test_id}.txt``.
+    """
+    from .features import forward_features
+
+    ids = frame["test_id"].to_numpy()
+    one = model.linear.response(model.static.predict(forward_features(frame)), sample_time(frame), segment_starts(ids))
+    free = model.simulate(frame).force_N
+    y = frame["force_N"].to_numpy()
+    rows = [{"file": f"{tid}.txt", "nrmse_hammerstein_one_step": nrmse(one[idx], y[idx]),
+             "nrmse_hammerstein_free_run": nrmse(free[idx], y[idx])}
+            for tid, idx in frame.groupby("test_id", sort=False).indices.items()]  # fmt: skip
+    return pd.DataFrame(rows)

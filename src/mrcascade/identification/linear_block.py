@@ -405,3 +405,50 @@ def identify_linear_block(
     arx = fit_arx(sr.records, 2)
     start = SecondOrder.from_tf(arx.continuous_tf())
     return LinearBlockIdentification(sr, trials, arx, start, fit_output_error(sr.records, start))
+
+
+# --------------------------------------------------------------------------- the tables of the identification
+
+
+def linear_block_table(ident, truth, ref: pd.DataFrame) -> pd.DataFrame:
+    """The identified linear block beside the paper's G(s) and the testbed's true force dynamics.
+
+    ``ident`` is a :class:`~mrcascade.identification.linear_block.LinearBlockIdentification`,
+    ``truth`` the testbed's :class:`~mrcascade.testbed.params.ForceDynamicsParams`.  Columns:
+    ``numerator`` [1/s^2], ``den_s1`` [1/s], ``den_s0`` [1/s^2] of ``num / (s^2 + den_s1 s + den_s0)``;
+    ``natural_frequency_rad_s``, ``damping_ratio``, ``dc_gain``; the paper's state-space form (2)
+    built with python-control, ``x1' = x2, x2' = ss_a x1 + ss_b x2 + u, y = ss_c x1``; and the
+    relative errors of ``wn`` and ``zeta`` against the testbed's true values.
+    """
+    from ..tables import reference
+
+    num, s1, s0 = (reference(ref, k) for k in ("eq1_numerator", "eq1_den_s1", "eq1_den_s0"))
+    paper = SecondOrder(math.sqrt(s0), s1 / (2 * math.sqrt(s0)), num / s0)
+    models = [
+        ("paper, Eq. (1)", paper),
+        ("testbed (true)", SecondOrder(truth.natural_frequency_rad_s, truth.damping_ratio, truth.dc_gain)),
+        ("ARX order 2, ZOH inverse", ident.arx_second_order),
+        ("output error, order 2 (used)", ident.model),
+    ]
+    rows = []
+    for name, m in models:
+        ss = m.paper_state_space()
+        A, C = np.asarray(ss.A), np.asarray(ss.C)
+        rows.append({
+            "model": name, "numerator": float(C[0, 0]), "den_s1": float(-A[1, 1]), "den_s0": float(-A[1, 0]),
+            "natural_frequency_rad_s": m.natural_frequency_rad_s, "damping_ratio": m.damping_ratio,
+            "dc_gain": m.dc_gain, "ss_a": float(A[1, 0]), "ss_b": float(A[1, 1]), "ss_c": float(C[0, 0]),
+            "wn_rel_error_vs_testbed": m.natural_frequency_rad_s / truth.natural_frequency_rad_s - 1,
+            "zeta_rel_error_vs_testbed": m.damping_ratio / truth.damping_ratio - 1,
+        })  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def linear_block_orders(ident) -> pd.DataFrame:
+    """ARX order trial: errors on the test legs [N], free-run fit [%] and AIC (dimensionless)."""
+    best = ident.preferred_order
+    return pd.DataFrame([{
+        "order": tr.order, "n_parameters": tr.model.n_parameters, "one_step_rmse_N": tr.one_step_rmse_N,
+        "free_run_rmse_N": tr.free_run_rmse_N, "fit_percent": tr.fit_percent, "aic": tr.aic,
+        "preferred": tr.order == best,
+    } for tr in ident.trials])  # fmt: skip

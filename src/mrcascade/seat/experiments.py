@@ -28,12 +28,14 @@ from .rig import RigResponse, SeatRig, simulate_rig
 from .vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
 
 __all__ = [
+    "PAPER_TABLES",
     "RigSetup",
     "build_roads",
-    "claims_table",
     "comfort_table",
     "paper_table",
+    "paper_tables",
     "run_experiments",
+    "series_frame",
     "temperature_sweep",
     "tracking_row",
 ]
@@ -193,43 +195,23 @@ def temperature_sweep(setup: RigSetup, road: RoadProfile, temperatures_C, settle
     return pd.DataFrame(rows)
 
 
-def claims_table(t3, t4, t5, t6, comfort: pd.DataFrame, hot_bump_road: str, files: Mapping[str, str]) -> pd.DataFrame:
-    """The paper's Section 5 claims, checked on our tables: ``claim``, ``verdict``, ``evidence``.
+PAPER_TABLES: dict[str, tuple[str, str]] = {  # Tables 3-6: table -> (condition, lower level)
+    "table3": ("room", "cascade"), "table4": ("room", "olc_im"),
+    "table5": ("hot", "cascade"), "table6": ("hot", "olc_im"),
+}  # fmt: skip
 
-    ``files`` names the evidence files: ``table3`` ... ``table6`` and ``comfort``.
-    """
 
-    def verdict(ok: bool) -> str:
-        return "holds" if ok else "does not hold"
+def paper_tables(runs, roads: list[str], settle: Mapping[str, float], ref) -> dict[str, pd.DataFrame]:
+    """Tables 3-6 (:data:`PAPER_TABLES`) from the experiments ``runs`` (:func:`run_experiments`)."""
+    return {key: paper_table(runs, cond, lower, roads, settle, ref, key)
+            for key, (cond, lower) in PAPER_TABLES.items()}  # fmt: skip
 
-    rows = []
-    for cond, cas, olc, where in (("room temperature", t3, t4, f"{files['table3']}, {files['table4']}"),
-                                  ("high temperature", t5, t6, f"{files['table5']}, {files['table6']}")):  # fmt: skip
-        for q, label in (("max_error_kN", "maximum error"), ("mse_kN2", "MSE")):
-            ok = bool((cas[q].to_numpy() < olc[q].to_numpy()).all())
-            detail = "; ".join(f"{r}: {a:.4g} vs {b:.4g}" for r, a, b in zip(cas["road"], cas[q], olc[q], strict=True))
-            rows.append({"claim": f"cascade has a lower {label} than OLC-IM on every road at {cond}",
-                         "verdict": verdict(ok), "evidence": f"{where} ({detail})"})  # fmt: skip
-    for name, room, hot, want_big, where in (
-        ("OLC-IM", t4, t6, True, f"{files['table4']}, {files['table6']}"),
-        ("cascade", t3, t5, False, f"{files['table3']}, {files['table5']}"),
-    ):
-        growth = hot["mse_kN2"].to_numpy() / room["mse_kN2"].to_numpy()
-        ok = bool((growth > 1.5).all()) if want_big else bool((growth < 1.5).all())
-        rel = "more" if want_big else "less"
-        detail = "; ".join(f"{r}: x{g:.3g}" for r, g in zip(room["road"], growth, strict=True))
-        rows.append({"claim": f"{name}'s MSE grows by {rel} than 1.5x from room to high temperature",
-                     "verdict": verdict(ok), "evidence": f"{where} ({detail})"})  # fmt: skip
-    sel = comfort[(comfort["condition"] == "hot") & (comfort["road"] == hot_bump_road)].set_index("controller")
-    aw = sel["wk_rms_accel_m_s2"]
-    rows.append({
-        "claim": f"on the {hot_bump_road} road, hot, the cascade's Wk-weighted RMS seat acceleration is below passive",
-        "verdict": verdict(bool(aw["cascade"] < aw["passive"])),
-        "evidence": f"{files['comfort']} (cascade {aw['cascade']:.4g}, passive {aw['passive']:.4g} m/s^2)",
-    })  # fmt: skip
-    rows.append({
-        "claim": f"on the {hot_bump_road} road, hot, OLC-IM's Wk-weighted RMS seat acceleration is not below passive",
-        "verdict": verdict(bool(aw["olc_im"] >= aw["passive"])),
-        "evidence": f"{files['comfort']} (OLC-IM {aw['olc_im']:.4g}, passive {aw['passive']:.4g} m/s^2)",
-    })  # fmt: skip
-    return pd.DataFrame(rows)
+
+def series_frame(runs, every: int) -> pd.DataFrame:
+    """Every experiment's time series, every ``every``-th control step, ``test_id`` = ``condition/road/lower``."""
+    frames = []
+    for (cond, road, lower), f in runs.items():
+        f = f.iloc[::every].copy()
+        f.insert(0, "test_id", f"{cond}/{road}/{lower}")
+        frames.append(f)
+    return pd.concat(frames, ignore_index=True)

@@ -18,6 +18,7 @@ import logging
 import math
 import time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -268,3 +269,25 @@ def calibrate(base: Testbed, data: DamperData, settings: CalibrationSettings) ->
     wall = time.perf_counter() - t_start
     log.info("calibration: best start %s, cost %.4g, %.1f s", best.start, best.cost_final, wall)
     return CalibrationResult(fitted, initial.damper, table, series, tuple(fits), wall)
+
+
+def measured_validation(testbed: Testbed, data: DamperData, calibration_files: list[str]) -> pd.DataFrame:
+    """Free-run NRMSE of the testbed's force on every measured file (whole records)."""
+    calibrated = {Path(f).name for f in calibration_files}
+    excitations = excitations_from_measured(data)
+    sim = testbed.respond(excitations).frame
+    rows = []
+    for exc in excitations:
+        model = sim.loc[sim["test_id"] == exc.test_id, "force_true_N"].to_numpy()
+        measured = data.test(exc.test_id)["force_N"].to_numpy()
+        rows.append(
+            {
+                "file": f"{exc.test_id}.txt",
+                "amplitude_mm": exc.meta["amplitude_m"] * 1e3,
+                "frequency_Hz": exc.meta["frequency_Hz"],
+                "current_A": exc.meta["current_level_A"],
+                "nrmse_testbed": nrmse(model, measured),
+                "in_calibration": f"{exc.test_id}.txt" in calibrated,
+            }
+        )
+    return pd.DataFrame(rows)

@@ -17,6 +17,7 @@ from .registry import (
     lower_start,
     register,
     registered,
+    style,
     tracking_controllers,
 )
 
@@ -34,5 +35,6 @@ __all__ = [
     "lower_start",
     "register",
     "registered",
+    "style",
     "tracking_controllers",
 ]

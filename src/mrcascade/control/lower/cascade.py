@@ -41,4 +41,5 @@ def current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
 
 
 CASCADE = register(LowerLevel(name="cascade", label="cascaded control", n_state=3, parameters=parameters, start=start,
-                              demand=demand, current=current, uses_reference_derivatives=True))  # fmt: skip
+                              demand=demand, current=current, uses_reference_derivatives=True, color="C3",
+                              linestyle="-"))  # fmt: skip

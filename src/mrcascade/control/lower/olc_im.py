@@ -31,4 +31,4 @@ def current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
 
 
 OLC_IM = register(LowerLevel(name="olc_im", label="OLC-IM", n_state=1, parameters=parameters, start=start,
-                             demand=demand, current=current))  # fmt: skip
+                             demand=demand, current=current, color="C0", linestyle=":"))  # fmt: skip

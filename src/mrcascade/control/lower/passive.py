@@ -30,4 +30,5 @@ def current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
 
 PASSIVE = register(LowerLevel(name="passive", label="passive", n_state=1, parameters=parameters, start=start,
                               demand=demand, current=current, tracks_force=False, uses_inverse=False,
-                              initial_current=lambda context: context.passive_current_A))  # fmt: skip
+                              initial_current=lambda context: context.passive_current_A, color="k",
+                              linestyle="--"))  # fmt: skip

@@ -17,7 +17,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-__all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "tracking_controllers"]
+__all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "style", "tracking_controllers"]
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,8 @@ class LowerLevel:
     initial_current : callable, optional
         ``initial_current(context) -> float``: the current the damper has settled at before a run [A];
         by default the lowest admissible current.
+    color, linestyle : str
+        Its line style in figures (matplotlib; no color: the next of the color cycle).
     """
 
     name: str
@@ -88,6 +90,8 @@ class LowerLevel:
     uses_inverse: bool = True
     uses_reference_derivatives: bool = False
     initial_current: Callable[[ControllerContext], float] | None = None
+    color: str | None = None
+    linestyle: str = "-"
     key: str = ""
 
     def parameter_vector(self, context: ControllerContext) -> np.ndarray:
@@ -131,6 +135,15 @@ def controller(name: str) -> LowerLevel:
 def registered() -> list[str]:
     """Names of every registered controller, in registration order."""
     return list(_REGISTRY)
+
+
+def style(name: str) -> dict:
+    """Keyword arguments of a matplotlib line for controller ``name``: ``label``, ``ls`` and ``color``."""
+    entry = controller(name)
+    out = {"label": entry.label, "ls": entry.linestyle}
+    if entry.color is not None:
+        out["color"] = entry.color
+    return out
 
 
 def tracking_controllers() -> list[str]:
