@@ -33,7 +33,8 @@ import numpy as np
 import torch
 
 from mrcascade.config import load_config
-from mrcascade.control.engine import observer_gain, simulate_closed_loop, zoh_matrices
+from mrcascade.control.engine import simulate_closed_loop
+from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw, triple_step_update
 from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
 from mrcascade.identification.features import FORWARD_INPUTS

@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 from scipy import linalg
 
-from mrcascade.control.engine import OUTPUTS, observer_gain, simulate_closed_loop, zoh_matrices
+from mrcascade.control.engine import OUTPUTS, simulate_closed_loop
+from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
 from mrcascade.identification.hammerstein import HammersteinModel

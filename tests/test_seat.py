@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 
 from mrcascade.control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
-from mrcascade.control.engine import observer_gain, zoh_matrices
+from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT

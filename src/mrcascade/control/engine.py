@@ -47,19 +47,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-import control
 import numba
 import numpy as np
 import pandas as pd
 from numba import njit, prange
-from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from . import kernels as kn
 from .lower import ControllerContext, lower_current, lower_demand, lower_start
 from .lower import controller as registered_controller
-from .triple_step import PlantModel, TripleStepLaw, error_poles
+from .observer import observer_gain, zoh_matrices
+from .triple_step import PlantModel, TripleStepLaw
 
 __all__ = [
     "INVERSE_MODES",
@@ -67,10 +66,7 @@ __all__ = [
     "OUTPUTS",
     "STATIC_MODES",
     "ClosedLoopResponse",
-    "ObserverDesign",
-    "observer_gain",
     "simulate_closed_loop",
-    "zoh_matrices",
 ]
 
 Controller = str  # the name of a registered lower-level controller (mrcascade.control.lower)
@@ -98,83 +94,6 @@ _COLUMNS = {
 def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-
-
-# --------------------------------------------------------------------------- discretisation and observer
-
-
-def zoh_matrices(plant: PlantModel, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of the plant form (3) at ``dt``: ``expm([[A, B], [0, 0]] dt)``.
-
-    Parameters
-    ----------
-    plant : PlantModel
-        ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2].
-    dt : float
-        Sample time [s].
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        ``Ad`` (2, 2) [-, s; 1/s, -] and ``Bd`` (2,) [s^2, s]: ``x[k+1] = Ad x[k] + Bd u[k]``.
-    """
-    M = np.zeros((3, 3))
-    M[0, 1], M[1, 0], M[1, 1], M[1, 2] = 1.0, plant.a, plant.b, 1.0
-    E = linalg.expm(M * float(dt))
-    return np.ascontiguousarray(E[:2, :2]), np.ascontiguousarray(E[:2, 2])
-
-
-@dataclass(frozen=True, eq=False)
-class ObserverDesign:
-    """Gain and poles of the predictor observer ``x_hat+ = Ad x_hat + Bd F_hat + L (y - c x1_hat)``.
-
-    Parameters
-    ----------
-    gain : numpy.ndarray, shape (2,)
-        ``L`` [N s^2 / N, N s / N] = [s^2, s].
-    continuous_poles : numpy.ndarray, shape (2,)
-        Target poles ``factor p`` [rad/s].
-    discrete_poles : numpy.ndarray, shape (2,)
-        Eigenvalues of ``Ad - L c`` [-], ``exp(factor p dt)``.
-    pole_factor : float
-        Multiple of the law's error poles [-].
-    """
-
-    gain: np.ndarray
-    continuous_poles: np.ndarray
-    discrete_poles: np.ndarray
-    pole_factor: float
-
-
-def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesign:
-    """Luenberger gain placing the observer poles at ``pole_factor`` times the law's two fastest poles.
-
-    The law's error dynamics ``s^3 + kd s^2 + kp s + ki`` (:func:`~mrcascade.control.triple_step.error_poles`)
-    have, with the paper's gains, a slow integral pole (about -1.6 rad/s) and two fast ones (about
-    -2000 and -2500 rad/s); the two-state observer takes the two of largest magnitude, scaled by
-    ``pole_factor``, and maps them to ``exp(s dt)`` at the law's sample time.
-
-    Parameters
-    ----------
-    law : TripleStepLaw
-        The law: its plant model (``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2]), gains and ``dt`` [s].
-    pole_factor : float
-        Multiple of the law's poles [-], > 0 (e.g. 2-5: faster than the loop, slower than the rate).
-
-    Returns
-    -------
-    ObserverDesign
-    """
-    factor = float(pole_factor)
-    if not (math.isfinite(factor) and factor > 0.0):
-        raise ValueError(f"pole_factor must be finite and > 0, got {pole_factor}")
-    p = error_poles(law.gains, law.form)
-    fast = factor * p[np.argsort(-np.abs(p))][:2]
-    z = np.exp(fast * law.dt)
-    Ad, _ = zoh_matrices(law.plant, law.dt)
-    C = np.array([[law.plant.c, 0.0]])
-    L = np.asarray(control.acker(Ad.T, C.T, z), dtype=float).ravel()
-    return ObserverDesign(L, fast, z, factor)
 
 
 # --------------------------------------------------------------------------- kernel
@@ -351,6 +270,53 @@ def _network_arrays(net: BPNetwork | None, name: str, needed: bool):
     return net.kernel_arrays(4, name)
 
 
+def _checked_options(controller, inverse, observer, static, network_update, model_rate_factor, linear, i_range_A):
+    """The registered controller, ``N`` [-] and ``(i_min, i_max)`` [A], every option of
+    :func:`simulate_closed_loop` checked."""
+    ctrl = registered_controller(controller)
+    _check_choice("inverse", inverse, INVERSE_MODES)
+    _check_choice("observer", observer, OBSERVERS)
+    _check_choice("static", static, STATIC_MODES)
+    _check_choice("network_update", network_update, NETWORK_UPDATES)
+    if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
+        raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
+    n_factor = int(model_rate_factor)
+    if n_factor < 1:
+        raise ValueError(f"model_rate_factor must be >= 1, got {n_factor}")
+    if not isinstance(linear, SecondOrder):
+        raise TypeError(f"linear must be a SecondOrder, got {type(linear).__name__}")
+    i_lo, i_hi = (float(b) for b in i_range_A)
+    if not (math.isfinite(i_lo) and math.isfinite(i_hi) and i_hi > i_lo):
+        raise ValueError(f"i_range_A must be finite with high > low, got {tuple(i_range_A)}")
+    return ctrl, n_factor, i_lo, i_hi
+
+
+def _excitations(ctrl, controller, inverse, displacement_m, velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, noise_N,
+                 current_A):  # fmt: skip
+    """The excitations of :func:`simulate_closed_loop` as float64 arrays of shape (runs, n), checked: ``x``,
+    ``v``, ``y*``, ``y*'``, ``y*''``, the noise and the open-loop current (zeros where not given)."""
+    x = _runs_array(displacement_m, "displacement_m", None, None)
+    n_runs, n = x.shape
+    if n == 0 or n_runs == 0:
+        raise ValueError("the excitation must have at least one run and one sample")
+    v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
+    yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
+    zeros = np.zeros((n_runs, n))
+    if ctrl.uses_reference_derivatives and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
+        raise ValueError(f"controller={controller!r} needs dy_ref_N_s and ddy_ref_N_s2")
+    dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
+    ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
+    noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
+    if inverse == "none" and current_A is None:
+        raise ValueError('inverse="none" needs current_A')
+    cur = zeros if current_A is None else _runs_array(current_A, "current_A", n_runs, n)
+    for name, arr in (("displacement_m", x), ("velocity_m_s", v), ("y_ref_N", yr), ("dy_ref_N_s", dyr),
+                      ("ddy_ref_N_s2", ddyr), ("noise_N", noise), ("current_A", cur)):  # fmt: skip
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite")
+    return x, v, yr, dyr, ddyr, noise, cur
+
+
 def simulate_closed_loop(
     forward_net: BPNetwork | None,
     inverse_net: BPNetwork | None,
@@ -440,41 +406,13 @@ def simulate_closed_loop(
         On an unknown option, a non-integer or non-positive ``model_rate_factor``, a missing network
         or signal, mismatched shapes, or non-finite excitations.
     """
-    ctrl = registered_controller(controller)
-    _check_choice("inverse", inverse, INVERSE_MODES)
-    _check_choice("observer", observer, OBSERVERS)
-    _check_choice("static", static, STATIC_MODES)
-    _check_choice("network_update", network_update, NETWORK_UPDATES)
-    if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
-        raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
-    n_factor = int(model_rate_factor)
-    if n_factor < 1:
-        raise ValueError(f"model_rate_factor must be >= 1, got {n_factor}")
-    if not isinstance(linear, SecondOrder):
-        raise TypeError(f"linear must be a SecondOrder, got {type(linear).__name__}")
-    i_lo, i_hi = (float(b) for b in i_range_A)
-    if not (math.isfinite(i_lo) and math.isfinite(i_hi) and i_hi > i_lo):
-        raise ValueError(f"i_range_A must be finite with high > low, got {tuple(i_range_A)}")
-
-    x = _runs_array(displacement_m, "displacement_m", None, None)
+    ctrl, n_factor, i_lo, i_hi = _checked_options(
+        controller, inverse, observer, static, network_update, model_rate_factor, linear, i_range_A
+    )
+    x, v, yr, dyr, ddyr, noise, cur = _excitations(
+        ctrl, controller, inverse, displacement_m, velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, noise_N, current_A
+    )
     n_runs, n = x.shape
-    if n == 0 or n_runs == 0:
-        raise ValueError("the excitation must have at least one run and one sample")
-    v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
-    yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
-    zeros = np.zeros((n_runs, n))
-    if ctrl.uses_reference_derivatives and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
-        raise ValueError(f"controller={controller!r} needs dy_ref_N_s and ddy_ref_N_s2")
-    dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
-    ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
-    noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
-    if inverse == "none" and current_A is None:
-        raise ValueError('inverse="none" needs current_A')
-    cur = zeros if current_A is None else _runs_array(current_A, "current_A", n_runs, n)
-    for name, arr in (("displacement_m", x), ("velocity_m_s", v), ("y_ref_N", yr), ("dy_ref_N_s", dyr),
-                      ("ddy_ref_N_s2", ddyr), ("noise_N", noise), ("current_A", cur)):  # fmt: skip
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} must be finite")
     force0 = _per_run(force0_N, "force0_N", n_runs)
     current0 = _per_run(i_lo if current0_A is None else current0_A, "current0_A", n_runs)
 

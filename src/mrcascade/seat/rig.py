@@ -44,8 +44,8 @@ from numba import njit, prange
 
 from ..control import kernels as kn
 from ..control.barrier_smc import BarrierSMC, barrier_smc_update
-from ..control.engine import observer_gain, zoh_matrices
 from ..control.lower import ControllerContext, controller, lower_current, lower_demand, lower_start
+from ..control.observer import observer_gain, zoh_matrices
 from ..control.triple_step import TripleStepLaw
 from ..identification.bpnet import BPNetwork
 from ..testbed import kernel as tk
