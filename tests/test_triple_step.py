@@ -9,6 +9,7 @@ import numba
 import numpy as np
 import pytest
 
+from mrcascade.control.closed_loops import closed_loop, sampled_closed_loop
 from mrcascade.control.triple_step import (
     N_COEFFICIENTS,
     FeedbackCoefficients,
@@ -16,11 +17,9 @@ from mrcascade.control.triple_step import (
     TripleStepGains,
     TripleStepLaw,
     TripleStepState,
-    closed_loop,
     error_dynamics,
     error_poles,
     feedback_coefficients,
-    sampled_closed_loop,
     triple_step_update,
 )
 from mrcascade.identification.linear_block import SecondOrder

@@ -13,15 +13,8 @@ import control
 import numpy as np
 import pandas as pd
 
-from .triple_step import (
-    FORMS,
-    OUTPUT_GAINS,
-    PlantModel,
-    TripleStepGains,
-    TripleStepLaw,
-    closed_loop,
-    sampled_closed_loop,
-)
+from .closed_loops import closed_loop, sampled_closed_loop
+from .triple_step import FORMS, OUTPUT_GAINS, PlantModel, TripleStepGains, TripleStepLaw
 
 
 def _fmt_poles(poles: np.ndarray) -> str:
