@@ -36,11 +36,12 @@ from mrcascade.config import load_config
 from mrcascade.control.engine import simulate_closed_loop
 from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw, triple_step_update
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS
 from mrcascade.identification.hammerstein import load_linear_block
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.identification.scaling import MinMaxScaler
 
 ROOT = Path(__file__).resolve().parents[1]
 MODELS = ROOT / "results" / "models"

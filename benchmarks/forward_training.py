@@ -24,10 +24,12 @@ from pathlib import Path
 
 from mrcascade.config import load_config
 from mrcascade.data import read_parquet
-from mrcascade.identification.bpnet import LMSettings, normalised_mse, train_adam, train_lm
+from mrcascade.identification.bpnet import normalised_mse
 from mrcascade.identification.features import FORWARD_INPUTS, contiguous_split, forward_features, free_run
 from mrcascade.identification.forward import model_data, with_feedback_input
 from mrcascade.identification.free_run_training import Trajectories, free_run_mse, train_free_run
+from mrcascade.identification.lm import LMSettings
+from mrcascade.identification.training import train_adam, train_lm
 from mrcascade.metrics import nrmse
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -12,8 +12,9 @@ from hypothesis import settings
 
 from mrcascade.config import load_config
 from mrcascade.data import DamperData
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, forward_features
+from mrcascade.identification.scaling import MinMaxScaler
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"

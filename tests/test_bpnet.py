@@ -9,18 +9,10 @@ import numpy as np
 import pytest
 import torch
 
-from mrcascade.identification.bpnet import (
-    BPNetwork,
-    LMSettings,
-    MinMaxScaler,
-    StopReason,
-    initial_parameters,
-    network_output,
-    normalised_mse,
-    output_jacobian,
-    train_adam,
-    train_lm,
-)
+from mrcascade.identification.bpnet import BPNetwork, normalised_mse
+from mrcascade.identification.lm import LMSettings, StopReason
+from mrcascade.identification.scaling import MinMaxScaler
+from mrcascade.identification.training import initial_parameters, network_output, output_jacobian, train_adam, train_lm
 from mrcascade.metrics import mse
 
 LOWER = np.array([-1.0, 0.0, -2.0, -500.0])
@@ -250,7 +242,7 @@ def test_edited_sidecar_is_rejected(saved):
 def test_sidecar_records_a_fingerprint_of_the_training_data(tmp_path, teacher_problem):
     import pandas as pd
 
-    from mrcascade.identification.bpnet import data_fingerprint
+    from mrcascade.identification.network_io import data_fingerprint
 
     _, X, y, _, _, _ = teacher_problem
     frame = pd.DataFrame(X, columns=list(NAMES)).assign(test_id="a", y=y)

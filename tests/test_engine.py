@@ -12,10 +12,11 @@ from scipy import linalg
 from mrcascade.control.engine import OUTPUTS, simulate_closed_loop
 from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.hammerstein import HammersteinModel
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.identification.scaling import MinMaxScaler
 
 LINEAR = SecondOrder(np.sqrt(579900.0), 671.5 / (2 * np.sqrt(579900.0)), 579800 / 579900)
 PLANT = PlantModel.from_second_order(LINEAR)

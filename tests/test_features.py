@@ -7,8 +7,9 @@ import pandas as pd
 import pytest
 
 from mrcascade.data import DamperData
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, contiguous_split, forward_features, free_run, previous
+from mrcascade.identification.scaling import MinMaxScaler
 
 
 def two_tests(n=100) -> DamperData:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from mrcascade.identification.bpnet import LMSettings
 from mrcascade.identification.features import free_run
 from mrcascade.identification.free_run_training import Trajectories, free_run_mse, simulate, train_free_run
+from mrcascade.identification.lm import LMSettings
 
 
 def test_simulation_agrees_with_the_free_run_simulator(random_frame, random_net):

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, free_run
 from mrcascade.identification.forward import identify_forward
 from mrcascade.identification.free_run_training import simulate
@@ -23,6 +23,7 @@ from mrcascade.identification.inverse import (
     track_force,
     tracking_errors,
 )
+from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.metrics import nrmse, rms
 from mrcascade.protocol import sine_amplitude_m
 from mrcascade.signals import sine_stroke

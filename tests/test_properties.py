@@ -31,8 +31,9 @@ from mrcascade.data import (
     parse_measured_name,
     read_measured_file,
 )
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.linear_block import ARXModel, SecondOrder
+from mrcascade.identification.scaling import MinMaxScaler
 
 from .conftest import MEASURED, ROOT
 

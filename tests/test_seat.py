@@ -12,9 +12,10 @@ import pytest
 from mrcascade.control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
 from mrcascade.control.observer import observer_gain, zoh_matrices
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.seat.experiments import claims_table
 from mrcascade.seat.rig import SeatRig, simulate_rig
 from mrcascade.seat.vehicle import BaseMotion, QuarterVehicle, cab_floor_motion

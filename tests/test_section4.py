@@ -16,9 +16,10 @@ from mrcascade.control.section4 import (
     tracking_metrics,
 )
 from mrcascade.control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
+from mrcascade.identification.scaling import MinMaxScaler
 
 LINEAR = SecondOrder(np.sqrt(579900.0), 671.5 / (2 * np.sqrt(579900.0)), 579800 / 579900)
 SINE = {"kind": "sine", "amplitude_N": 2500.0, "frequency_Hz": 5.0}

@@ -23,9 +23,12 @@ import pandas as pd
 
 from ..data import DamperData, decimation_factor
 from ..metrics import mse, nrmse
-from .bpnet import BPNetwork, LMSettings, MinMaxScaler, TrainingResult, train_lm
+from .bpnet import BPNetwork
 from .features import FORWARD_INPUTS, PARTS, Split, contiguous_split, forward_features, free_run
 from .free_run_training import Trajectories, train_free_run
+from .lm import LMSettings
+from .scaling import MinMaxScaler
+from .training import TrainingResult, train_lm
 
 
 def model_data(data: DamperData, decimate: int, kinds: Sequence[str] = ("sine",)) -> DamperData:

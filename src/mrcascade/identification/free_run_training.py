@@ -26,8 +26,10 @@ import pandas as pd
 import torch
 from numba import njit
 
-from .bpnet import BPNetwork, LMSettings, TrainingResult, _torch_determinism, levenberg_marquardt
+from .bpnet import BPNetwork
 from .features import EXOGENOUS
+from .lm import LMSettings, levenberg_marquardt
+from .training import TrainingResult, torch_determinism
 
 
 @dataclass(frozen=True, eq=False)
@@ -188,7 +190,7 @@ def train_free_run(
         return torch.from_numpy(J)
 
     val_loss = None if val is None else (lambda th: free_run_mse(start.with_parameters(th), val))
-    with _torch_determinism(1):
+    with torch_determinism(1):
         run = levenberg_marquardt(
             residual, jacobian, torch.tensor(start.parameter_vector(), dtype=torch.float64), settings, val_loss
         )

@@ -38,9 +38,11 @@ from numba import njit
 
 from ..control.kernels import network4
 from ..metrics import max_abs_error, mse, nrmse, rms
-from .bpnet import BPNetwork, LMSettings, TrainingResult, train_lm
+from .bpnet import BPNetwork
 from .features import free_run, previous
 from .free_run_training import Trajectories, train_free_run
+from .lm import LMSettings
+from .training import TrainingResult, train_lm
 
 INVERSE_INPUTS = ("displacement_m", "velocity_m_s", "force_N", "current_prev_A")
 INVERSE_OUTPUT = "current_A"
