@@ -20,9 +20,8 @@ from mrcascade.identification.inverse import (
     inverse_free_run,
     random_current_profile,
     sample_time_s,
-    track_force,
-    tracking_errors,
 )
+from mrcascade.identification.inverse_tracking import track_force, tracking_errors
 from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.metrics import nrmse, rms
 from mrcascade.protocol import sine_amplitude_m

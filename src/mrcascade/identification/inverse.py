@@ -27,7 +27,6 @@ forward network, sample by sample, to follow a desired force.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -37,72 +36,37 @@ import pandas as pd
 from numba import njit
 
 from ..control.kernels import network4
-from ..metrics import max_abs_error, mse, nrmse, rms
+from ..metrics import max_abs_error, nrmse, rms
 from .bpnet import BPNetwork
 from .features import free_run, previous
 from .free_run_training import Trajectories, train_free_run
+from .inverse_tracking import track_force, tracking_errors
 from .lm import LMSettings
+from .segments import checked_column, checked_range, clip, per_test, segment_offsets
 from .training import TrainingResult, train_lm
 
 INVERSE_INPUTS = ("displacement_m", "velocity_m_s", "force_N", "current_prev_A")
 INVERSE_OUTPUT = "current_A"
-INITIAL_CURRENT_GRID = 101  # currents tried by the initial-current rule of track_force
 
 __all__ = [
     "INVERSE_INPUTS",
     "INVERSE_OUTPUT",
     "InverseDataset",
     "InverseIdentification",
-    "TrackingResult",
     "forward_force",
     "identification_errors",
     "identify_inverse",
-    "initial_current",
     "inverse_dataset",
     "inverse_errors",
     "inverse_free_run",
     "random_current_profile",
     "sample_time_s",
-    "track_force",
-    "tracking_errors",
+    "track_force",  # its home is inverse_tracking; imported from here by mrcascade.pipeline
+    "tracking_errors",  # likewise
 ]
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-def _test_offsets(test_ids) -> np.ndarray:
-    """Start of every run of equal consecutive ``test_ids`` and the total length, int64 (n_tests + 1,)."""
-    ids = np.asarray(test_ids)
-    if ids.ndim != 1 or ids.size == 0:
-        raise ValueError(f"expected a non-empty 1-D array of test ids, got shape {ids.shape}")
-    starts = np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
-    return np.concatenate([starts, [ids.size]]).astype(np.int64)
-
-
-def _range(pair, what: str) -> tuple[float, float]:
-    lo, hi = (float(v) for v in pair)
-    if not (math.isfinite(lo) and math.isfinite(hi) and hi >= lo):
-        raise ValueError(f"{what} must be a finite (low, high) pair with high >= low, got {pair!r}")
-    return lo, hi
-
-
-def _per_test(value, n_tests: int, what: str) -> np.ndarray:
-    a = np.asarray(value, dtype=np.float64)
-    if a.ndim == 0:
-        return np.full(n_tests, float(a))
-    if a.shape != (n_tests,):
-        raise ValueError(f"{what}: expected a scalar or one value per test ({n_tests}), got shape {a.shape}")
-    return a.copy()
-
-
-def _column(values, n: int, what: str) -> np.ndarray:
-    a = np.array(values, dtype=np.float64)  # a copy: the caller's array is never frozen or aliased
-    if a.shape != (n,):
-        raise ValueError(f"{what}: expected shape ({n},), got {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{what} contains NaN or inf")
-    return a
 
 
 def sample_time_s(frame: pd.DataFrame) -> float:
@@ -172,8 +136,8 @@ def random_current_profile(
         raise ValueError(f"n_samples must be non-negative, got {n_samples}")
     if not (math.isfinite(dt_s) and dt_s > 0):
         raise ValueError(f"dt_s must be positive, got {dt_s!r}")
-    lo, hi = _range(levels_A, "levels_A")
-    h_lo, h_hi = _range(hold_s, "hold_s")
+    lo, hi = checked_range(levels_A, "levels_A")
+    h_lo, h_hi = checked_range(hold_s, "hold_s")
     if h_lo <= 0:
         raise ValueError(f"hold times must be positive, got {hold_s!r}")
     rng = np.random.default_rng(rng)
@@ -206,7 +170,7 @@ def forward_force(forward_net: BPNetwork, frame: pd.DataFrame, current_A) -> np.
     numpy.ndarray, shape (n,)
         Force [N], see :func:`.features.free_run`.
     """
-    current = _column(current_A, len(frame), "current_A")
+    current = checked_column(current_A, len(frame), "current_A")
     return free_run(forward_net, frame.assign(current_cmd_A=current))
 
 
@@ -239,9 +203,9 @@ class InverseDataset:
 
     def __post_init__(self) -> None:
         n = len(self.test_id)
-        _test_offsets(self.test_id)
+        segment_offsets(self.test_id)
         for name in ("time_s", "displacement_m", "velocity_m_s", "force_N", "current_A"):
-            a = _column(getattr(self, name), n, name)
+            a = checked_column(getattr(self, name), n, name)
             a.setflags(write=False)
             object.__setattr__(self, name, a)
         ids = np.array(self.test_id)
@@ -254,7 +218,7 @@ class InverseDataset:
     @property
     def offsets(self) -> np.ndarray:
         """Start row of every test and the number of rows, shape (n_tests + 1,)."""
-        return _test_offsets(self.test_id)
+        return segment_offsets(self.test_id)
 
     @property
     def current_prev_A(self) -> np.ndarray:
@@ -323,7 +287,7 @@ def inverse_dataset(
         One profile per test, drawn test after test from one generator.
     """
     dt = sample_time_s(frame)
-    off = _test_offsets(frame["test_id"].to_numpy())
+    off = segment_offsets(frame["test_id"].to_numpy())
     rng = np.random.default_rng(seed)
     current = np.concatenate([
         random_current_profile(int(off[j + 1] - off[j]), dt, levels_A, hold_s, rng=rng) for j in range(len(off) - 1)
@@ -402,10 +366,10 @@ def identify_inverse(
     As for the forward network, the validation data early-stop the one-step
     training (``max_fail``) and the free-run training runs its ``max_epochs`` on
     the training data; the test data are only scored.  The free-run training feeds back the unclipped output;
-    :func:`inverse_free_run` and :func:`track_force` clip it to ``levels_A``.
+    :func:`inverse_free_run` and :func:`.inverse_tracking.track_force` clip it to ``levels_A``.
     """
-    levels = _range(cfg["levels_A"], "levels_A")
-    hold = _range(cfg["hold_s"], "hold_s")
+    levels = checked_range(cfg["levels_A"], "levels_A")
+    hold = checked_range(cfg["hold_s"], "hold_s")
     train = inverse_dataset(forward_net, train_frame, levels, hold, seed=(int(profile_seed), 0))
     validation = inverse_dataset(forward_net, validation_frame, levels, hold, seed=(int(profile_seed), 2))
     test = inverse_dataset(forward_net, test_frame, levels, hold, seed=(int(profile_seed), 1))
@@ -422,16 +386,11 @@ def identify_inverse(
 
 
 @njit(cache=True)
-def _clip(value, lo, hi):
-    return min(max(value, lo), hi)
-
-
-@njit(cache=True)
 def _inverse_free_run(offsets, x, v, F, i0, W1, b1, w2, b2, lo, hi, out):
     for j in range(offsets.shape[0] - 1):
-        i_prev = _clip(i0[j], lo, hi)
+        i_prev = clip(i0[j], lo, hi)
         for k in range(offsets[j], offsets[j + 1]):
-            i_prev = _clip(network4(W1, b1, w2, b2, x[k], v[k], F[k], i_prev), lo, hi)
+            i_prev = clip(network4(W1, b1, w2, b2, x[k], v[k], F[k], i_prev), lo, hi)
             out[k] = i_prev
 
 
@@ -470,13 +429,13 @@ def inverse_free_run(
     numpy.ndarray, shape (n,)
         Current [A].
     """
-    off = _test_offsets(test_ids)
+    off = segment_offsets(test_ids)
     n = int(off[-1])
-    lo, hi = _range(i_range, "i_range")
+    lo, hi = checked_range(i_range, "i_range")
     out = np.empty(n)
     _inverse_free_run(
-        off, _column(displacement_m, n, "displacement_m"), _column(velocity_m_s, n, "velocity_m_s"),
-        _column(force_N, n, "force_N"), _per_test(current0_A, len(off) - 1, "current0_A"),
+        off, checked_column(displacement_m, n, "displacement_m"), checked_column(velocity_m_s, n, "velocity_m_s"),
+        checked_column(force_N, n, "force_N"), per_test(current0_A, len(off) - 1, "current0_A"),
         *inverse_net.kernel_arrays(4, "inverse_net"), lo, hi, out,
     )  # fmt: skip
     return out
@@ -539,176 +498,3 @@ def identification_errors(ident: InverseIdentification) -> pd.DataFrame:
             e.insert(0, "network", label)
             frames.append(e)
     return pd.concat(frames, ignore_index=True)
-
-
-# --------------------------------------------------------------------------- force tracking
-
-
-@dataclass(frozen=True, eq=False)
-class TrackingResult:
-    """Response of the forward network driven by the inverse network's current.
-
-    Parameters
-    ----------
-    test_id : numpy.ndarray, shape (n,)
-        Test of every sample.
-    time_s : numpy.ndarray, shape (n,)
-        Time [s].
-    displacement_m : numpy.ndarray, shape (n,)
-        Piston displacement [m].
-    velocity_m_s : numpy.ndarray, shape (n,)
-        Piston velocity [m/s].
-    desired_N : numpy.ndarray, shape (n,)
-        Desired force [N].
-    force_N : numpy.ndarray, shape (n,)
-        The forward network's force [N].
-    current_A : numpy.ndarray, shape (n,)
-        The inverse network's (clipped) current [A].
-    current0_A : numpy.ndarray, shape (n_tests,)
-        Current ``i(-1)`` before each test's first sample [A].
-    """
-
-    test_id: np.ndarray
-    time_s: np.ndarray
-    displacement_m: np.ndarray
-    velocity_m_s: np.ndarray
-    desired_N: np.ndarray
-    force_N: np.ndarray
-    current_A: np.ndarray
-    current0_A: np.ndarray
-
-    def frame(self) -> pd.DataFrame:
-        """The per-sample arrays (all but ``current0_A``) as a frame."""
-        return pd.DataFrame({
-            "test_id": self.test_id, "time_s": self.time_s, "displacement_m": self.displacement_m,
-            "velocity_m_s": self.velocity_m_s, "desired_N": self.desired_N, "force_N": self.force_N,
-            "current_A": self.current_A,
-        })  # fmt: skip
-
-
-def initial_current(
-    forward_net: BPNetwork, displacement_m, velocity_m_s, force_N, i_range: Sequence[float] = (0.0, 1.0)
-) -> np.ndarray:
-    """Current that holds the forward network's force at ``force_N``: ``argmin_i |N(i, x, v, F) - F|``.
-
-    Parameters
-    ----------
-    forward_net : BPNetwork
-        Forward static network.
-    displacement_m, velocity_m_s, force_N : array_like, shape (n_tests,)
-        Displacement [m], velocity [m/s] and force [N] at each test's first sample.
-    i_range : (float, float)
-        Admissible current [A], searched on :data:`INITIAL_CURRENT_GRID` equally spaced values
-        (ties go to the lowest current).
-
-    Returns
-    -------
-    numpy.ndarray, shape (n_tests,)
-        Current [A].
-    """
-    lo, hi = _range(i_range, "i_range")
-    grid = np.linspace(lo, hi, INITIAL_CURRENT_GRID)
-    x, v, F = (np.atleast_1d(np.asarray(a, dtype=np.float64)) for a in (displacement_m, velocity_m_s, force_N))
-    out = np.empty(x.shape)
-    for j in range(x.size):
-        X = np.column_stack([grid, np.full_like(grid, x[j]), np.full_like(grid, v[j]), np.full_like(grid, F[j])])
-        out[j] = grid[np.argmin(np.abs(forward_net.predict(X) - F[j]))]
-    return out
-
-
-@njit(cache=True)
-def _track(offsets, x, v, Fd, i0, Wi1, bi1, wi2, bi2, Wf1, bf1, wf2, bf2, lo, hi, current, force):
-    for j in range(offsets.shape[0] - 1):
-        a = offsets[j]
-        i_prev = _clip(i0[j], lo, hi)
-        F_prev = Fd[a]
-        for k in range(a, offsets[j + 1]):
-            i_prev = _clip(network4(Wi1, bi1, wi2, bi2, x[k], v[k], Fd[k], i_prev), lo, hi)
-            F_prev = network4(Wf1, bf1, wf2, bf2, i_prev, x[k], v[k], F_prev)
-            current[k] = i_prev
-            force[k] = F_prev
-
-
-def track_force(
-    forward_net: BPNetwork,
-    inverse_net: BPNetwork,
-    frame: pd.DataFrame,
-    desired_force_N,
-    i_range: Sequence[float] = (0.0, 1.0),
-    current0_A=None,
-) -> TrackingResult:
-    """Follow a desired force with the inverse network in series with the forward network (open loop).
-
-    Sample by sample, in every test::
-
-        i(k) = clip(N_inv(x(k), v(k), F*(k), i(k-1)))
-        F(k) = N(i(k), x(k), v(k), F(k-1))
-
-    with ``F(-1) = F*(0)`` and, unless ``current0_A`` is given, ``i(-1)`` from
-    :func:`initial_current`: the admissible current whose forward one-step force
-    from ``F*(0)`` at the first sample's motion is closest to ``F*(0)``.
-
-    Parameters
-    ----------
-    forward_net : BPNetwork
-        Forward static network, inputs (current [A], displacement [m], velocity [m/s], previous force [N]).
-    inverse_net : BPNetwork
-        Inverse network, inputs (displacement [m], velocity [m/s], force [N], previous current [A]).
-    frame : pandas.DataFrame
-        Rows with ``test_id``, ``time_s`` [s], ``displacement_m`` [m] and ``velocity_m_s`` [m/s].
-    desired_force_N : array_like, shape (n,)
-        Desired force F* [N].
-    i_range : (float, float)
-        Admissible current ``(low, high)`` [A].
-    current0_A : float or array_like, shape (n_tests,), optional
-        ``i(-1)`` of each test [A], overriding the rule above.
-
-    Returns
-    -------
-    TrackingResult
-    """
-    ids = frame["test_id"].to_numpy()
-    off = _test_offsets(ids)
-    n = int(off[-1])
-    lo, hi = _range(i_range, "i_range")
-    x = _column(frame["displacement_m"].to_numpy(dtype=float), n, "displacement_m")
-    v = _column(frame["velocity_m_s"].to_numpy(dtype=float), n, "velocity_m_s")
-    Fd = _column(desired_force_N, n, "desired_force_N")
-    starts = off[:-1]
-    if current0_A is None:
-        i0 = initial_current(forward_net, x[starts], v[starts], Fd[starts], (lo, hi))
-    else:
-        i0 = _per_test(current0_A, len(starts), "current0_A")
-    current, force = np.empty(n), np.empty(n)
-    inv, fwd = inverse_net.kernel_arrays(4, "inverse_net"), forward_net.kernel_arrays(4, "forward_net")
-    _track(off, x, v, Fd, i0, *inv, *fwd, lo, hi, current, force)
-    return TrackingResult(
-        test_id=ids, time_s=frame["time_s"].to_numpy(dtype=float), displacement_m=x, velocity_m_s=v,
-        desired_N=Fd, force_N=force, current_A=current, current0_A=np.clip(i0, lo, hi),
-    )  # fmt: skip
-
-
-def tracking_errors(result: TrackingResult) -> pd.DataFrame:
-    """Force-tracking error per test and over all samples.
-
-    Parameters
-    ----------
-    result : TrackingResult
-        Desired force [N] and the forward network's force [N] per sample.
-
-    Returns
-    -------
-    pandas.DataFrame
-        One row per test (in order) and a last row ``test_id = "all"``; columns
-        ``max_error_kN`` [kN], ``mse_kN2`` [kN^2] and ``nrmse`` (RMS error over RMS desired
-        force, dimensionless).
-    """
-    off = _test_offsets(result.test_id)
-    parts = [(str(result.test_id[a]), slice(a, b)) for a, b in itertools.pairwise(off)]
-    parts.append(("all", slice(0, int(off[-1]))))
-    return pd.DataFrame([
-        {"test_id": name, "max_error_kN": max_abs_error(result.force_N[s], result.desired_N[s]) * 1e-3,
-         "mse_kN2": mse(result.force_N[s], result.desired_N[s]) * 1e-6,
-         "nrmse": nrmse(result.force_N[s], result.desired_N[s])}
-        for name, s in parts
-    ])  # fmt: skip
