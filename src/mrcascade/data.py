@@ -300,14 +300,43 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
     """
     path = Path(path)
     info = parse_measured_name(path)
+    arr, linenos = _measured_rows(path, _measured_text(path))
+    time_s = _measured_time(path, arr, linenos)
+    _check_measured_units(path, arr, info)
+    _, x_mm, v_mm, F = arr.T
+    frame = pd.DataFrame(
+        {
+            "test_id": path.stem,
+            "condition": "measured",
+            "kind": "measured",
+            "frequency_Hz": info.frequency_Hz,
+            "amplitude_m": info.amplitude_mm * 1e-3,
+            "current_level_A": info.current_A,
+            "time_s": time_s,
+            "displacement_m": x_mm * 1e-3,
+            "velocity_m_s": v_mm * 1e-3,
+            "current_cmd_A": info.current_A,
+            "force_N": F,
+        }
+    )
+    return DamperData(conform(frame), str(path))
+
+
+def _measured_text(path: Path) -> str:
+    """The text of a measured file, a leading byte-order mark dropped; DataError unless a UTF-8 regular file."""
     if not path.is_file():
         raise DataError(f"{path}: no such file" if not path.exists() else f"{path}: not a regular file")
     try:
-        text = path.read_text(encoding="utf-8-sig")  # utf-8-sig: a leading byte-order mark is dropped
+        return path.read_text(encoding="utf-8-sig")  # utf-8-sig: a leading byte-order mark is dropped
     except UnicodeDecodeError as err:
         raise DataError(
             f"{path}: not a UTF-8 text file (byte {err.object[err.start]:#04x} at offset {err.start})"
         ) from None
+
+
+def _measured_rows(path: Path, text: str) -> tuple[np.ndarray, list[int]]:
+    """The four numbers of every non-blank line, shape (n, 4), and the line numbers (blank lines counted);
+    DataError for an empty file, a header line, a wrong number of columns or an entry that is not a number."""
     numbered = [(k, ln.split()) for k, ln in enumerate(text.split("\n"), start=1) if ln.strip()]
     if not numbered:
         raise DataError(f"{path}: empty file")
@@ -331,7 +360,12 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
                 f"in column {k + 1} '{MEASURED_COLUMNS[k]}'" + ("; write a decimal point" if comma else "")
             ) from None
         linenos.append(lineno)
-    arr = np.asarray(rows)
+    return np.asarray(rows), linenos
+
+
+def _measured_time(path: Path, arr: np.ndarray, linenos: list[int]) -> np.ndarray:
+    """Time since the first sample [s]; DataError for fewer than 10 samples, a NaN or infinite value in any
+    column, or a time column that does not increase strictly (also once measured from its first value)."""
     if len(arr) < 10:
         raise DataError(f"{path}: only {len(arr)} samples")
     for k, name in enumerate(MEASURED_COLUMNS):
@@ -341,7 +375,7 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
                 f"{path}: column {k + 1} '{name}' has NaN or infinite value(s) "
                 f"(first at line {linenos[int(np.argmax(bad))]})"
             )
-    t, x_mm, v_mm, F = arr.T
+    t = arr.T[0]
     later = t[1:] > t[:-1]  # compared, not differenced: the difference of two finite times may overflow
     if not later.all():
         k = int(np.argmax(~later)) + 1
@@ -353,6 +387,13 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             f"{path}: column 1 '{MEASURED_COLUMNS[0]}' runs from {t[0]:g} to {t[-1]:g}, which double precision "
             "cannot measure from its first value in steps that increase"
         )
+    return time_s
+
+
+def _check_measured_units(path: Path, arr: np.ndarray, info: MeasuredTestInfo) -> None:
+    """DataError for a displacement or force outside :data:`MEASURED_LIMITS`, a displacement not within a factor 2
+    of the amplitude in the file name, or a velocity column that is not the derivative of the displacement."""
+    t, x_mm, v_mm, _ = arr.T
     for k, name in ((1, "displacement [mm]"), (3, "force [N]")):
         lo, hi = MEASURED_LIMITS[name]
         peak = float(np.max(np.abs(arr[:, k])))
@@ -376,22 +417,6 @@ def read_measured_file(path: str | os.PathLike) -> DamperData:
             f"{path}: column 3 '{MEASURED_COLUMNS[2]}' {how} the derivative of column 2 "
             "(expected about 1: mm/s for a displacement in mm)"
         )
-    frame = pd.DataFrame(
-        {
-            "test_id": path.stem,
-            "condition": "measured",
-            "kind": "measured",
-            "frequency_Hz": info.frequency_Hz,
-            "amplitude_m": info.amplitude_mm * 1e-3,
-            "current_level_A": info.current_A,
-            "time_s": time_s,
-            "displacement_m": x_mm * 1e-3,
-            "velocity_m_s": v_mm * 1e-3,
-            "current_cmd_A": info.current_A,
-            "force_N": F,
-        }
-    )
-    return DamperData(conform(frame), str(path))
 
 
 def _is_number(text: str) -> bool:
