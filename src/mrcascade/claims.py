@@ -1,47 +1,13 @@
 """The paper's qualitative claims, checked on our result tables.
 
-A claims spec (``resources/claims.csv``) is data: one row per claim, with the columns
+A claims spec (``resources/claims.csv``) is data: one row per claim (:data:`SPEC_COLUMNS`), either a
+comparison ``lhs op factor * rhs`` whose operands read cells of the result tables (a cell, a
+reduction ``min``/``max``/``mean``, every row ``all``, or ``argmin``/``argmax``) or a claim that is
+not testable here, with the reason.  :func:`read_claims_spec` reads and checks a spec,
+:func:`evaluate_claims` gives every claim a verdict (:data:`VERDICTS`) with its evidence.  Evaluation
+is strict: a missing table, a failing query or an empty cell is an error naming the claim.
 
-``id``
-    Unique name of the claim.
-``section``
-    Section of the paper that makes the claim (``6`` is the Conclusion).
-``claim``
-    The claim, as the paper states it, made precise enough to check.
-``check``
-    ``compare`` (the row says how to check it) or ``not_testable``.
-``lhs``, ``op``, ``rhs``, ``factor``
-    For ``compare``: the claim holds if ``lhs op factor * rhs``. ``op`` is one of ``<``, ``<=``,
-    ``>``, ``>=``, ``==``; ``factor`` is a positive number, empty for 1. Empty for ``not_testable``.
-``why``
-    For ``not_testable``: why the claim cannot be checked here (required). For ``compare``: an
-    optional note on the reading of the claim.
-
-Operands
---------
-``lhs`` must read a table; ``rhs`` may also be a number or a quoted string::
-
-    operand  := ref | AGG "(" ref ")" | ARG "(" ref "," column ")" | number | 'text'
-    ref      := table "[" query "]" ":" column | table ":" column
-    AGG      := min | max | mean | all
-    ARG      := argmin | argmax
-
-* ``table`` is a CSV file of the tables folder, ``query`` a pandas query selecting rows (no
-  brackets: every row), ``column`` the column read.
-  Example: ``table2.csv[controller == 'cascade' and signal == 'fig11']:mse_kN2``.
-* A bare ``ref`` must select exactly one row, and is that cell.
-* ``min``, ``max``, ``mean`` reduce the selected cells to one number.
-* ``argmin(ref, col)``, ``argmax(ref, col)``: the value of ``col`` on the selected row where the
-  column of ``ref`` is smallest (largest), e.g. the hidden-layer size with the smallest error.
-* ``all(ref)``: every selected cell; the claim holds if the comparison holds on every row. Two
-  ``all`` operands are compared row by row, in the order their queries select the rows; they must
-  select as many rows, with the same labels (a row's label: its text columns that vary over the
-  selection, joined by ``/``, else its first column), so that misaligned rows are an error. ``all``
-  against one value compares every row with that value. The evidence names each row by its label.
-* Strings compare with ``==`` only, and with no factor.
-
-Evaluation is strict: a table missing from the tables folder, a query that fails or selects no
-row, an unknown column or an empty (NaN) cell is an error naming the claim, never a verdict.
+See ``docs/claims.md`` for the columns of a spec and the grammar of the operands.
 """
 
 from __future__ import annotations
@@ -108,7 +74,7 @@ class Operand:
 
 
 def parse_operand(text: str) -> Operand:
-    """Parse one operand of the grammar in the module docstring.
+    """Parse one operand of the grammar in ``docs/claims.md``.
 
     Parameters
     ----------
@@ -159,7 +125,7 @@ def read_claims_spec(path: str | os.PathLike) -> pd.DataFrame:
     Parameters
     ----------
     path : str or path-like
-        CSV file with the columns of :data:`SPEC_COLUMNS` (see the module docstring).
+        CSV file with the columns of :data:`SPEC_COLUMNS` (see ``docs/claims.md``).
 
     Returns
     -------

@@ -1,19 +1,12 @@
 """Ride comfort of the seat: ISO 2631-1:1997 frequency weighting Wk and whole-body vibration measures.
 
-The weighting Wk (vertical vibration, seated, standing and recumbent persons; ISO 2631-1:1997
-Annex A, parameters as in ISO 8041) is the product of four analog transfer functions in the
-Laplace variable ``s`` [rad/s], with ``w_i = 2 pi f_i``:
+The weighting Wk (ISO 2631-1:1997 Annex A, parameters as in ISO 8041) is the product of four analog
+sections (:func:`wk_analog`), mapped to second-order sections by prewarped bilinear transforms
+(:func:`wk_sos`, :func:`wk_filter`); the measures are the weighted RMS, the vibration dose value and the
+crest factor of the seat's dynamic vertical acceleration [m/s^2] (gravity excluded), sampled uniformly
+(:func:`ride_comfort`).
 
-* band-limiting high-pass, 2nd-order Butterworth: ``s**2 / (s**2 + w1 s / Q1 + w1**2)``;
-* band-limiting low-pass, 2nd-order Butterworth: ``w2**2 / (s**2 + w2 s / Q2 + w2**2)``;
-* acceleration-velocity transition: ``(1 + s / w3) / (1 + s / (Q4 w4) + s**2 / w4**2)``;
-* upward step: ``(1 + s / (Q5 w5) + s**2 / w5**2) / (1 + s / (Q6 w6) + s**2 / w6**2) * (w5 / w6)**2``;
-
-with ``f1 = 0.4 Hz``, ``f2 = 100 Hz``, ``Q1 = Q2 = 1/sqrt(2)``, ``f3 = f4 = 12.5 Hz``,
-``Q4 = 0.63``, ``f5 = 2.37 Hz``, ``Q5 = 0.91``, ``f6 = 3.35 Hz``, ``Q6 = 0.91`` and gain 1.
-
-Accelerations are the seat's dynamic vertical acceleration [m/s^2] (gravity excluded), sampled
-uniformly.
+See ``docs/comfort.md`` for the weighting's transfer functions and the measures.
 """
 
 from __future__ import annotations
@@ -100,7 +93,7 @@ def _wk_sections() -> tuple[_Section, ...]:
 
 
 def wk_analog() -> AnalogWeighting:
-    """The analog ISO 2631-1 weighting Wk as zeros, poles and gain (see the module docstring)."""
+    """The analog ISO 2631-1 weighting Wk as zeros, poles and gain (``docs/comfort.md``)."""
     sections = _wk_sections()
     return AnalogWeighting(
         np.concatenate([s.zeros for s in sections]),

@@ -1,21 +1,11 @@
 """Rerun recordings (``.rrd``) of experiment time series.
 
-A recording holds one scalar series per (test, channel) pair, logged at the
-entity path ``/{test_id}/{channel}`` on a duration timeline called ``"time"``
-(seconds since the start of each test). A default blueprint with one
-time-series view per requested channel group is embedded in the file, so that
-``rerun FILE.rrd`` opens with a ready-made layout.
+A recording holds one scalar series per (test, channel) pair at the entity path
+``/{test_id}/{channel}`` on a duration timeline ``"time"``, with an embedded default blueprint of one
+time-series view per channel group (:func:`write_recording`); :func:`read_recording` reads the series
+back.  Written against rerun-sdk 0.41.
 
-Written against rerun-sdk 0.41:
-
-* data go through a non-global :class:`rerun.RecordingStream` whose file sink
-  is attached with :meth:`~rerun.RecordingStream.save` *before* any data is
-  sent (``save`` replaces the sink, and the blueprint travels with it);
-* each series is sent in one :meth:`~rerun.RecordingStream.send_columns` call;
-* the file is finalised (footer written, file closed) by
-  :meth:`~rerun.RecordingStream.flush` followed by
-  :meth:`~rerun.RecordingStream.disconnect`;
-* files are read back with :class:`rerun.chunk.RrdReader`.
+See ``docs/recording.md`` for the layout and the order of the rerun-sdk calls.
 """
 
 from __future__ import annotations

@@ -1,81 +1,14 @@
 """The upper-level controller of the seat-suspension experiments: a barrier function-based adaptive
-sliding mode controller (Obeid, Fridman, Laghrouche and Harmouche, "Barrier function-based adaptive
-sliding mode control", Automatica 93 (2018) 540-544) that computes the desired damping force ``F*``.
+sliding mode controller (Obeid, Fridman, Laghrouche and Harmouche, Automatica 93 (2018) 540-544) that
+computes the desired damping force ``F*`` of a one-degree-of-freedom seat suspension (:class:`SeatModel`).
 
-**Application.**  A one-degree-of-freedom seat suspension: the seat and its occupant, of mass ``m``
-[kg], ride on a spring ``k`` [N/m] (and a small parasitic damping ``c_p`` [N s/m]) with the MR
-damper in parallel, between the seat and the base (the cab floor).  ``x_s``, ``v_s`` are the seat's
-displacement [m] and velocity [m/s], ``x_b``, ``v_b``, ``a_b`` the base's displacement, velocity and
-acceleration [m/s^2].  The damping force ``F`` [N] acts on the seat as ``-F``; a passive damper's
-force has the sign of the relative velocity ``v_s - v_b``.  With an unknown bounded force ``d`` [N]
-on the seat (occupant, friction, model error)::
+``F*`` is the equivalent control on the sliding variable ``sigma = v_s + lam x_s`` (``surface="absolute"``)
+or its relative counterpart, plus a switching part ``m K s(sigma)``, limited to ``[-f_max, f_max]``.  The
+gain adapts as ``K_a' = Kbar |sigma|`` until ``|sigma| <= eps / 2``, then follows the barrier function
+``eps |sigma| / (eps - |sigma|)`` (:func:`barrier_gain`).  :class:`BarrierSMC` runs the law every ``dt``
+(:func:`barrier_smc_update`, numba-compatible), with ``sign`` or a smooth switching function.
 
-    m a_s = -k (x_s - x_b) - c_p (v_s - v_b) - F + d
-
-**Sliding variable** (``surface``).  ``"absolute"`` (default): ``sigma = v_s + lam x_s`` [m/s], a
-skyhook-like objective; on ``sigma = 0`` the seat's absolute motion decays as ``x_s' = -lam x_s``
-whatever the base does.  ``"relative"``: ``sigma = (v_s - v_b) + lam (x_s - x_b)``, the seat
-following the base (a stiff mount, no isolation); it needs the base acceleration ``a_b``.
-
-**Equivalent control plus switching part.**  Along the model, for the absolute surface,
-``sigma' = a_s + lam v_s = (-k (x_s - x_b) - c_p (v_s - v_b) - F + d) / m + lam v_s``.  Setting
-``sigma' = -K s(sigma)`` for ``d = 0`` gives::
-
-    F* = -k (x_s - x_b) - c_p (v_s - v_b) + m lam v_s + m K s(sigma)            (absolute)
-    F* = -k (x_s - x_b) - c_p (v_s - v_b) + m (lam (v_s - v_b) - a_b) + m K s(sigma)   (relative)
-
-and with ``F = F*`` the closed loop is Obeid et al.'s first-order system
-``sigma' = -K s(sigma) + d / m``, the disturbance ``d / m`` [m/s^2] bounded with an unknown bound.
-The first three terms are the equivalent control ``f_eq``, the last the switching part ``f_sw``.
-``F*`` is then limited to ``[-f_max, f_max]`` (1500 N, Remark 3 of the replicated paper).  ``F*`` is
-the desired force only: whether the damper can produce it (an MR damper dissipates, its force has
-the sign of ``v_s - v_b``) is left to the lower level.
-
-**Adaptive gain (Obeid et al. 2018).**  ``u = -K(t) sign(sigma)`` with ``K(t) = K_a(t)`` for
-``0 <= t <= tbar`` and ``K(t) = K_pb(sigma(t))`` for ``t > tbar``, where ``tbar`` is the first time
-``|sigma| <= eps / 2``::
-
-    K_a' = Kbar |sigma|,  Kbar > 0,  K_a(0) = k_init >= 0        (reaching phase)
-    K_pb(sigma) = eps |sigma| / (eps - |sigma|)                    (barrier phase)
-
-``K_pb`` is the positive semi-definite barrier function: even, zero at ``sigma = 0``, increasing in
-``|sigma|`` and unbounded as ``|sigma| -> eps``, so that ``|sigma| < eps`` for all ``t > tbar``
-without knowing the disturbance bound and without overestimating the gain: the gain follows the
-disturbance (``K_pb(sigma) = |d| / m`` at the quasi-equilibrium) and goes to zero with it.  The
-gain is not continuous at the switch: it jumps from ``K_a(tbar)`` to ``K_pb(eps / 2) = eps`` (times
-``barrier_scale``), the reaching-phase gain being discarded, not carried over; the switch happens
-once and is never undone.
-The paper's functions are dimensionless; here ``sigma`` and ``eps`` are in m/s and ``K`` in m/s^2,
-so ``K_pb`` is multiplied by ``barrier_scale`` [1/s] (1 by default, the printed function in SI
-units).
-
-**Discrete time.**  The law runs every ``dt`` [s] (e.g. 1e-3 or 1e-4 s) with the force held over
-the sample.  At sample ``k``: ``sigma_k`` from the measured states; if the band has not been
-reached and ``|sigma_k| <= eps / 2``, the band is reached (``tbar`` lies in ``(t_{k-1}, t_k]``, so
-``t_k >= tbar`` and the barrier gain applies from this sample on); in the reaching phase
-``K_k = K_a,k`` and ``K_a,k+1 = K_a,k + dt Kbar |sigma_k|`` (forward Euler), in the barrier phase
-``K_k = barrier_scale K_pb(sigma_k)``.  A floor ``K_k >= k_min`` is available; the paper has none
-(``k_min = 0``, the default), which keeps the gain's decrease to zero.
-
-**Beyond the barrier.**  In continuous time ``|sigma| < eps`` after ``tbar``; sampled, a sample can
-land on or past ``eps`` (a disturbance step between samples).  Then ``|sigma|`` is clamped to
-``(1 - margin) eps`` inside ``K_pb``: the gain is finite and very large (``~ eps / margin``), the
-force goes to the limit ``+-f_max`` and pushes ``sigma`` back, which is the barrier's intent.
-Reverting to the reaching phase instead would restart from a small gain at the moment the largest
-one is needed.  Such samples are flagged (``outside``).  Near the barrier the sampled loop is
-stable while ``dt`` times the slope of the gain, ``barrier_scale eps^2 / (eps - |sigma|)^2``, stays
-below about 2; at the quasi-equilibrium for a disturbance ``D = |d| / m`` that slope is
-``(s eps + D)^2 / (s eps^2)`` with ``s = barrier_scale``, smallest (``4 D / eps``) for
-``s = D / eps``: a larger ``barrier_scale`` lets the law run at a coarser ``dt`` under a large
-disturbance.
-
-**Chattering.**  With the sign function (``switching="sign"``, as in the paper) the force switches
-by ``2 m K`` across ``sigma = 0`` in the reaching phase only: after the switch
-``K_pb(sigma) sign(sigma) = eps sigma / (eps - |sigma|)`` is continuous and vanishes at
-``sigma = 0``, so the law itself no longer switches.  ``switching="smooth"`` replaces ``sign`` by
-``sigma / (|sigma| + delta)`` [-] with ``delta`` [m/s]; it removes the reaching-phase switching at
-the cost of a slower approach once ``|sigma|`` is comparable to ``delta``, and leaves the barrier
-phase almost unchanged when ``delta << eps``.
+See ``docs/barrier_smc.md`` for the derivation, the sampled law and its stability near the barrier.
 """
 
 from __future__ import annotations

@@ -1,43 +1,13 @@
 """Multi-rate closed-loop simulation of the cascaded controller (Sections 3-4), one batched numba kernel.
 
-Two rates: the control rate ``dt_c`` (the triple-step law, the linear block, the observer) and the model
-rate ``dt_m = N dt_c`` at which the networks were trained (500 Hz by default: ``dt_m`` = 2 ms).  At every control
-step ``k`` of a run::
+The law, the linear block and the observer run at the control rate ``dt_c``; the forward and inverse
+networks at the model rate ``dt_m = N dt_c`` they were trained at, their outputs held between model
+samples (``network_update="hold"``) or run at every step through a one-model-period delay line
+(``"delay_line"``), optionally behind the forward network's force band (``band_limit``).
+:func:`simulate_closed_loop` runs a batch of runs from rest on the Hammerstein model and returns a
+:class:`ClosedLoopResponse`; the observer is designed by :mod:`mrcascade.control.observer`.
 
-    y_k      = c x1_k,  y_meas_k = y_k + noise_k                       (plant output, measurement)
-    u_k      = triple_step(y*, y*', y*'', x1_hat_k, x2_hat_k, y_meas_k, saturated)   (controller="cascade")
-             = y*_k                                                   (controller="olc_im")
-    if k % N == 0 (a model sample):
-        i   = clip(N_inv(x_k, v_k, u_k, i_prev), i_min, i_max)         (inverse="network")
-            = current_k                                               (inverse="none", open loop)
-        F   = N_fwd(i, x_k, v_k, F_prev)                              (static="network", free run)
-            = u_k                                                     (static="pass", a unit static block)
-        saturated = (the inverse network's output was clipped)
-    x_{k+1}     = Ad x_k + Bd F                                        (linear block, exact ZOH at dt_c)
-    x_hat_{k+1} = Ad' x_hat_k + Bd' F_hat + L (y_meas_k - c' x1_hat_k)  (observer="model")
-
-With ``network_update="hold"``, ``i`` and ``F`` are held (zero-order hold) from one model sample to
-the next.  With ``network_update="delay_line"`` both networks run at every control step, and their
-memory inputs (``i_prev`` of the inverse, ``F_prev`` of the forward network) are their own outputs one
-model period (``N`` steps) earlier: ``N`` interleaved copies of the trained model-rate recursion, so the
-networks keep the dynamics they were trained with and the actuator has no hold delay (ERRATA.md, E22).
-With ``band_limit=True`` the desired force is first compared with the band the forward network can
-produce at this sample, ``[min, max]`` of ``N_fwd(i_min | i_max, x_k, v_k, F_prev)``: a force at or beyond
-an edge of the band (of the wrong sign, or beyond the current range) gets the end current of that edge
-directly, instead of whatever the inverse network extrapolates to, and counts as saturation for the
-law; a force inside the band goes to the inverse network.  The law at step ``k``
-sees the saturation flag of the last model sample, i.e. of the current being applied.  The linear
-block uses the plant's :class:`~mrcascade.identification.linear_block.SecondOrder`; the observer
-(``Ad'``, ``Bd'``, ``c'``) uses the controller's model ``law.plant``, and its force estimate
-``F_hat`` is the forward network's output for the applied current, which here is the plant's own
-static force ``F`` (the plant is the Hammerstein model).  ``observer="exact"`` hands the plant states
-to the law instead.  The observer is in predictor form, its poles (the eigenvalues of
-``Ad' - L c'``) placed at ``exp(factor p dt_c)`` for the two fastest error poles ``p`` of the law
-(:func:`observer_gain`).
-
-Each run starts at rest: the static block's previous output is ``force0_N``, the linear block (and
-the observer's model) at the steady state of that force, the law's integral reset
-(:meth:`~mrcascade.control.triple_step.TripleStepLaw.initial_state`).
+See ``docs/engine.md`` for the loop and its equations.
 """
 
 from __future__ import annotations
@@ -343,7 +313,7 @@ def simulate_closed_loop(
     band_limit: bool = False,
     context: ControllerContext | None = None,
 ) -> ClosedLoopResponse:
-    """Simulate a batch of closed-loop runs (see the module docstring for the loop).
+    """Simulate a batch of closed-loop runs (the loop: ``docs/engine.md``).
 
     Parameters
     ----------
@@ -388,13 +358,13 @@ def simulate_closed_loop(
     static : {"network", "pass"}
         Static block: the forward network, or ``F = u`` (a unit static block, for linear checks).
     observer_pole_factor : float
-        Observer poles as a multiple of the law's poles [-] (:func:`observer_gain`).
+        Observer poles as a multiple of the law's poles [-] (:func:`~mrcascade.control.observer.observer_gain`).
     network_update : {"hold", "delay_line"}
         Networks at the model samples with their outputs held, or at every control step with a
-        one-model-period delay line on their memory inputs (see the module docstring).
+        one-model-period delay line on their memory inputs (``docs/engine.md``).
     band_limit : bool
         A desired force outside the forward network's force band at ``i_range_A`` gets the end current of
-        the nearer edge, without the inverse network (see the module docstring).
+        the nearer edge, without the inverse network (``docs/engine.md``).
 
     Returns
     -------

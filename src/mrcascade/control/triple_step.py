@@ -1,29 +1,13 @@
 """The triple-step force controller of Section 3.2, equations (3)-(25).
 
-The plant is the linear block of the Hammerstein model in the paper's form (3)::
+The plant is the linear block in the paper's form (3), ``x1' = x2, x2' = a x1 + b x2 + u, y = c x1``
+(:class:`PlantModel`); the law is ``u = u0 + u1 + u2``, a steady-state-like part, a feedforward of the
+reference dynamics and an error feedback (:class:`TripleStepGains`, :func:`feedback_coefficients`), run
+sample by sample by :class:`TripleStepLaw` (:func:`triple_step_update`, numba-compatible).  Two slips of
+the paper, the output gain and the expansion of (23), are corrected and can be switched back
+(``output_gain``, ``form``); :func:`error_poles` are the roots of the error's characteristic polynomial.
 
-    x1' = x2,   x2' = a x1 + b x2 + u,   y = c x1
-
-with the force ``y`` and the input ``u`` in N, ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2], hence
-``x1`` [N s^2] and ``x2`` [N s].  The law is ``u = u0 + u1 + u2``: a steady-state-like part
-``u0 = -a x1`` (6), a feedforward of the reference dynamics ``u1`` (9) and an error feedback ``u2``
-(23)/(24).  ``e1 = y* - y`` is the tracking error [N], ``chi`` its time integral [N s].
-
-Two slips of the paper are corrected here and can be switched back (ERRATA):
-
-* **Output gain** (``output_gain``).  Along the model ``y'' = c (a x1 + b x2 + u)``; (8)-(9) drop
-  ``c``.  ``"corrected"``: ``u1 = y*''/c - b x2`` and ``u2 = v/c``, so ``y'' = y*'' + v`` and
-  ``e1'' = -v``.  ``"printed"``: ``u1 = y*'' - b x2`` and ``u2 = v``, so
-  ``e1'' = (1 - c) y*'' - c v``.
-* **Expansion of (23)** (``form``).  With ``e3 = e2* - e2``, ``e2* = -k1 e1 - k0 chi`` and
-  ``e2 = e1'``, (23) ``v = k1 e1' + (k0 + 1) e1 - k2 e3`` is
-  ``v = (k0 + 1 + k1 k2) e1 + k0 k2 chi + (k1 + k2) e1'`` (``"corrected"``).  The printed (24)
-  ``v = (k0 + 1 - k1^2 + k1 k2) e1 + k0 (k2 - k1) chi + k2 e1'`` (``"printed"``) follows from
-  putting ``e1' = e2*`` into the term ``k1 e1'`` only; it equals (23) with ``k2`` replaced by
-  ``k2 - k1`` and is unstable whenever ``k2 < k1``, as with the paper's gains.
-
-Under the corrected law the error obeys ``e1'' = -(kp e1 + ki chi + kd e1')``, whose characteristic
-polynomial is ``s^3 + kd s^2 + kp s + ki`` (:func:`feedback_coefficients`, :func:`error_poles`).
+See ``docs/triple_step.md`` for the law, the two slips and the error dynamics.
 """
 
 from __future__ import annotations

@@ -1,28 +1,13 @@
-"""Inverse model of the forward static block (Section 3.1) and force tracking through it.
+"""Inverse model of the forward static block (Section 3.1): its training data, identification and free run.
 
-The inverse network is a BP network (:class:`~.bpnet.BPNetwork`, 12 tanh
-neurons by default) with the inputs, in this order, piston displacement [m],
-piston velocity [m/s], damping force at this sample [N] and current at the
-previous sample [A], and the current at this sample [A] as output::
+The inverse network is a BP network (:class:`~.bpnet.BPNetwork`) with the inputs displacement [m],
+velocity [m/s], force at this sample [N] and current at the previous sample [A], and the current [A] as
+output, ``i(k) = N_inv(x(k), v(k), F(k), i(k-1))``.  It is trained to invert the forward network, driven
+in free run by a seeded random piecewise-constant current (:func:`inverse_dataset`), one step ahead and
+then on the free-run residual (:func:`identify_inverse`); in free run it feeds back its own clipped
+output (:func:`inverse_free_run`).  The force tracking through both networks is in :mod:`.inverse_tracking`.
 
-    i(k) = N_inv(x(k), v(k), F(k), i(k-1))
-
-The previous current is the last input, so the free-run simulator and trainer
-of :mod:`.free_run_training` apply unchanged.
-
-Training data.  The sinusoidal tests hold the current constant, so an inverse
-trained on them learns ``i(k) = i(k-1)``.  The inverse is trained instead to
-invert the forward network: on the piston motion of the given segments the
-forward network runs in free run, driven by a seeded random piecewise-constant
-current (levels uniform in ``levels_A``, hold times uniform in ``hold_s``), and
-its force is recorded; the pairs ``(x, v, F(k), i(k-1)) -> i(k)`` are the
-training data.  As for the forward network (ERRATA.md, E15), the inverse is
-trained one step ahead by Levenberg-Marquardt (true previous current), then by
-Levenberg-Marquardt on the free-run residual (its own previous output).
-
-Use.  In free run the inverse feeds back its own previous output, clipped to
-the admissible current range; :func:`track_force` puts it in series with the
-forward network, sample by sample, to follow a desired force.
+See ``docs/inverse_network.md`` for the equations and the choice of training data.
 """
 
 from __future__ import annotations

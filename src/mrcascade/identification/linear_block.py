@@ -1,20 +1,12 @@
 """Least-squares identification of the Hammerstein model's linear dynamic block.
 
-The linear block maps the static block's output ``u`` [N] to the damping force
-``y`` [N].  It is identified in two steps:
+The linear block maps the static block's output ``u`` [N] to the damping force ``y`` [N].  It is
+identified by an ARX fit by linear least squares (:func:`fit_arx`), converted to continuous time by
+inverting the zero-order hold (:func:`zoh_to_continuous`), then optionally refined as a continuous
+second-order output-error model (:func:`fit_output_error`, :class:`SecondOrder`).  Every model reports
+its one-step and free-run errors; the free-run error is the one the model is judged by.
 
-1. an ARX model ``A(q) y = B(q) u + e`` fitted by linear least squares on the
-   sampled signals (several records, regressors never straddle a record
-   boundary), then converted to continuous time by inverting the zero-order
-   hold (matrix logarithm of the augmented state matrix);
-2. optionally, an output-error refinement in continuous time: ``K wn^2 /
-   (s^2 + 2 zeta wn s + wn^2)`` fitted by nonlinear least squares on the
-   free-run (simulated) output, with the input interpolated linearly between
-   samples (first-order hold), which removes the bias that the zero-order-hold
-   assumption leaves when ``wn dt`` is not small.
-
-Every model reports its one-step and free-run errors; the free-run error is
-the one the model is judged by.
+See ``docs/linear_block.md`` for the two steps and their equations.
 """
 
 from __future__ import annotations

@@ -1,34 +1,14 @@
 """The seat-suspension rig in closed loop on the virtual testbed, one batched numba kernel.
 
-The rig (Fig. 13 of the paper): the seat and its occupant, mass ``m``, on a spring ``k`` (and a small
-parasitic damping ``c_p``) above the cab floor, the MR damper between them.  The damper is the
-calibrated virtual testbed (modified Bouc-Wen damper, current-driver lag, second-order force lag,
-thermal model) -- not the Hammerstein model the controllers were designed on -- so heating it creates
-a genuine model-plant mismatch.  Every control step ``k`` (sample time ``dt``) runs::
+The rig (Fig. 13 of the paper): the seat and its occupant on a spring above the cab floor, the MR
+damper between them, the damper being the calibrated virtual testbed -- not the Hammerstein model the
+controllers were designed on -- so heating it creates a genuine model-plant mismatch.  Every control
+step the barrier SMC (:mod:`mrcascade.control.barrier_smc`) computes the desired force, shaped to the
+forward network's force band, a lower-level controller (:mod:`mrcascade.control.lower`) turns it into a
+current, the testbed advances and the seat follows (semi-implicit Euler).  The controllers know the
+seat, base and piston states exactly; only the force is measured, with offset and noise.
 
-    x = x_s - x_b,  v = v_s - v_b                            (piston displacement and velocity)
-    y_meas = q + offset + noise_k                            (load cell; q: the testbed's force)
-    F*     = barrier-SMC(x_s, v_s, x_b, v_b, a_b)            (upper level, desired damping force)
-    i      = i_passive                                      (lower="passive")
-           = inverse model(F*)                               (lower="olc_im")
-           = inverse model(triple-step(F*, x_hat, y_meas))  (lower="cascade")
-    testbed: advance over dt with the current command i and the piston moving from (x, v) to the
-             next step's (x, v) (cubic Hermite path, as in the testbed's own integration)
-    seat:    v_s += dt (-k (x_s - x_b) - c_p (v_s - v_b) - q) / m;  x_s += dt v_s   (semi-implicit Euler)
-
-"inverse model" is the inverse network behind the force band of the forward network, both with the
-one-model-period delay line of :mod:`mrcascade.control.engine` (ERRATA.md, E22).  The triple-step law
-needs ``y*'`` and ``y*''``: ``F*`` is not differentiable (the SMC switches), so they come from a
-critically damped second-order state-variable filter on ``F*`` (bandwidth ``reference_filter_Hz``);
-the law tracks ``F*`` itself (ERRATA.md, E27).  ``F*`` is first limited to the band the forward network
-predicts along the motion under a constant lowest and highest current (E28), then passed through a
-first-order lag of ``desired_lag_s`` (the current driver's time constant by default, E30) and limited
-to the band again, so that the lag cannot carry it outside: the desired damping force of the tables is
-that shaped force.  The observer (two states of the identified linear
-block) is driven by the forward network's force for the applied current, as in the engine.
-
-The seat, base and piston states are known exactly to the controllers (an ideal rig sensor set); only
-the force is measured with the testbed's load-cell offset and noise.
+See ``docs/seat_rig.md`` for the control step, the shaping of the desired force and its derivatives.
 """
 
 from __future__ import annotations

@@ -1,23 +1,12 @@
 """Compiled integration core of the virtual testbed.
 
-The physics lives in a handful of numba functions over a flat parameter vector
-(layout :data:`mrcascade.testbed.params.KERNEL_LAYOUT`) and a state vector
-``[y, z, q, qdot, i_eff, T]``:
+The physics lives in a handful of numba functions over a flat parameter vector (layout
+:data:`mrcascade.testbed.params.KERNEL_LAYOUT`) and a state vector ``[y, z, q, qdot, i_eff, T]``.
+:func:`advance_sample` advances one DAQ sample interval: the piston on a cubic Hermite path, the current
+command held, Runge-Kutta substeps for the damper and the force lag, one thermal step; the closed-loop
+engines call it directly from their own compiled loops.  :func:`simulate_batch` runs many tests.
 
-* ``y``, ``z``: internal displacement [m] and Bouc-Wen variable [m] of the damper;
-* ``q``, ``qdot``: force after the fluid and sensor-chain lag [N], its rate [N/s];
-* ``i_eff``: effective coil current [A];
-* ``T``: lumped damper temperature [degC].
-
-One DAQ sample interval is advanced by :func:`advance_sample`: the piston
-motion follows the cubic Hermite curve through the sample end points
-(displacement and velocity), the current command is held (zero-order hold, as
-a DAQ output is), the effective current follows it exactly (first-order lag),
-and ``y, z, q, qdot`` are integrated with classical Runge-Kutta on substeps
-bounded both in time and in piston travel.  The temperature is advanced once
-per sample with the mean heating power of the interval (its time constant is
-minutes).  Later stages (closed-loop engines) call :func:`advance_sample`
-directly from their own compiled loops.
+See ``docs/testbed_kernel.md`` for the state, the sample interval and its equations.
 """
 
 from __future__ import annotations
