@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mrcascade.identification.bpnet import BPNetwork, MinMaxScaler
+from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, free_run
 from mrcascade.identification.forward import identify_forward
 from mrcascade.identification.free_run_training import simulate
@@ -20,9 +20,9 @@ from mrcascade.identification.inverse import (
     inverse_free_run,
     random_current_profile,
     sample_time_s,
-    track_force,
-    tracking_errors,
 )
+from mrcascade.identification.inverse_tracking import track_force, tracking_errors
+from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.metrics import nrmse, rms
 from mrcascade.protocol import sine_amplitude_m
 from mrcascade.signals import sine_stroke

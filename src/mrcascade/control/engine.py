@@ -1,43 +1,13 @@
 """Multi-rate closed-loop simulation of the cascaded controller (Sections 3-4), one batched numba kernel.
 
-Two rates: the control rate ``dt_c`` (the triple-step law, the linear block, the observer) and the model
-rate ``dt_m = N dt_c`` at which the networks were trained (500 Hz by default: ``dt_m`` = 2 ms).  At every control
-step ``k`` of a run::
+The law, the linear block and the observer run at the control rate ``dt_c``; the forward and inverse
+networks at the model rate ``dt_m = N dt_c`` they were trained at, their outputs held between model
+samples (``network_update="hold"``) or run at every step through a one-model-period delay line
+(``"delay_line"``), optionally behind the forward network's force band (``band_limit``).
+:func:`simulate_closed_loop` runs a batch of runs from rest on the Hammerstein model and returns a
+:class:`ClosedLoopResponse`; the observer is designed by :mod:`mrcascade.control.observer`.
 
-    y_k      = c x1_k,  y_meas_k = y_k + noise_k                       (plant output, measurement)
-    u_k      = triple_step(y*, y*', y*'', x1_hat_k, x2_hat_k, y_meas_k, saturated)   (controller="cascade")
-             = y*_k                                                   (controller="olc_im")
-    if k % N == 0 (a model sample):
-        i   = clip(N_inv(x_k, v_k, u_k, i_prev), i_min, i_max)         (inverse="network")
-            = current_k                                               (inverse="none", open loop)
-        F   = N_fwd(i, x_k, v_k, F_prev)                              (static="network", free run)
-            = u_k                                                     (static="pass", a unit static block)
-        saturated = (the inverse network's output was clipped)
-    x_{k+1}     = Ad x_k + Bd F                                        (linear block, exact ZOH at dt_c)
-    x_hat_{k+1} = Ad' x_hat_k + Bd' F_hat + L (y_meas_k - c' x1_hat_k)  (observer="model")
-
-With ``network_update="hold"``, ``i`` and ``F`` are held (zero-order hold) from one model sample to
-the next.  With ``network_update="delay_line"`` both networks run at every control step, and their
-memory inputs (``i_prev`` of the inverse, ``F_prev`` of the forward network) are their own outputs one
-model period (``N`` steps) earlier: ``N`` interleaved copies of the trained model-rate recursion, so the
-networks keep the dynamics they were trained with and the actuator has no hold delay (ERRATA.md, E22).
-With ``band_limit=True`` the desired force is first compared with the band the forward network can
-produce at this sample, ``[min, max]`` of ``N_fwd(i_min | i_max, x_k, v_k, F_prev)``: a force at or beyond
-an edge of the band (of the wrong sign, or beyond the current range) gets the end current of that edge
-directly, instead of whatever the inverse network extrapolates to, and counts as saturation for the
-law; a force inside the band goes to the inverse network.  The law at step ``k``
-sees the saturation flag of the last model sample, i.e. of the current being applied.  The linear
-block uses the plant's :class:`~mrcascade.identification.linear_block.SecondOrder`; the observer
-(``Ad'``, ``Bd'``, ``c'``) uses the controller's model ``law.plant``, and its force estimate
-``F_hat`` is the forward network's output for the applied current, which here is the plant's own
-static force ``F`` (the plant is the Hammerstein model).  ``observer="exact"`` hands the plant states
-to the law instead.  The observer is in predictor form, its poles (the eigenvalues of
-``Ad' - L c'``) placed at ``exp(factor p dt_c)`` for the two fastest error poles ``p`` of the law
-(:func:`observer_gain`).
-
-Each run starts at rest: the static block's previous output is ``force0_N``, the linear block (and
-the observer's model) at the steady state of that force, the law's integral reset
-(:meth:`~mrcascade.control.triple_step.TripleStepLaw.initial_state`).
+See ``docs/engine.md`` for the loop and its equations.
 """
 
 from __future__ import annotations
@@ -47,19 +17,18 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
-import control
 import numba
 import numpy as np
 import pandas as pd
 from numba import njit, prange
-from scipy import linalg
 
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from . import kernels as kn
 from .lower import ControllerContext, lower_current, lower_demand, lower_start
 from .lower import controller as registered_controller
-from .triple_step import PlantModel, TripleStepLaw, error_poles
+from .observer import observer_gain, zoh_matrices
+from .triple_step import PlantModel, TripleStepLaw
 
 __all__ = [
     "INVERSE_MODES",
@@ -67,10 +36,7 @@ __all__ = [
     "OUTPUTS",
     "STATIC_MODES",
     "ClosedLoopResponse",
-    "ObserverDesign",
-    "observer_gain",
     "simulate_closed_loop",
-    "zoh_matrices",
 ]
 
 Controller = str  # the name of a registered lower-level controller (mrcascade.control.lower)
@@ -98,83 +64,6 @@ _COLUMNS = {
 def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
     if value not in allowed:
         raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
-
-
-# --------------------------------------------------------------------------- discretisation and observer
-
-
-def zoh_matrices(plant: PlantModel, dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact zero-order-hold discretisation of the plant form (3) at ``dt``: ``expm([[A, B], [0, 0]] dt)``.
-
-    Parameters
-    ----------
-    plant : PlantModel
-        ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2].
-    dt : float
-        Sample time [s].
-
-    Returns
-    -------
-    tuple of numpy.ndarray
-        ``Ad`` (2, 2) [-, s; 1/s, -] and ``Bd`` (2,) [s^2, s]: ``x[k+1] = Ad x[k] + Bd u[k]``.
-    """
-    M = np.zeros((3, 3))
-    M[0, 1], M[1, 0], M[1, 1], M[1, 2] = 1.0, plant.a, plant.b, 1.0
-    E = linalg.expm(M * float(dt))
-    return np.ascontiguousarray(E[:2, :2]), np.ascontiguousarray(E[:2, 2])
-
-
-@dataclass(frozen=True, eq=False)
-class ObserverDesign:
-    """Gain and poles of the predictor observer ``x_hat+ = Ad x_hat + Bd F_hat + L (y - c x1_hat)``.
-
-    Parameters
-    ----------
-    gain : numpy.ndarray, shape (2,)
-        ``L`` [N s^2 / N, N s / N] = [s^2, s].
-    continuous_poles : numpy.ndarray, shape (2,)
-        Target poles ``factor p`` [rad/s].
-    discrete_poles : numpy.ndarray, shape (2,)
-        Eigenvalues of ``Ad - L c`` [-], ``exp(factor p dt)``.
-    pole_factor : float
-        Multiple of the law's error poles [-].
-    """
-
-    gain: np.ndarray
-    continuous_poles: np.ndarray
-    discrete_poles: np.ndarray
-    pole_factor: float
-
-
-def observer_gain(law: TripleStepLaw, pole_factor: float = 2.0) -> ObserverDesign:
-    """Luenberger gain placing the observer poles at ``pole_factor`` times the law's two fastest poles.
-
-    The law's error dynamics ``s^3 + kd s^2 + kp s + ki`` (:func:`~mrcascade.control.triple_step.error_poles`)
-    have, with the paper's gains, a slow integral pole (about -1.6 rad/s) and two fast ones (about
-    -2000 and -2500 rad/s); the two-state observer takes the two of largest magnitude, scaled by
-    ``pole_factor``, and maps them to ``exp(s dt)`` at the law's sample time.
-
-    Parameters
-    ----------
-    law : TripleStepLaw
-        The law: its plant model (``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2]), gains and ``dt`` [s].
-    pole_factor : float
-        Multiple of the law's poles [-], > 0 (e.g. 2-5: faster than the loop, slower than the rate).
-
-    Returns
-    -------
-    ObserverDesign
-    """
-    factor = float(pole_factor)
-    if not (math.isfinite(factor) and factor > 0.0):
-        raise ValueError(f"pole_factor must be finite and > 0, got {pole_factor}")
-    p = error_poles(law.gains, law.form)
-    fast = factor * p[np.argsort(-np.abs(p))][:2]
-    z = np.exp(fast * law.dt)
-    Ad, _ = zoh_matrices(law.plant, law.dt)
-    C = np.array([[law.plant.c, 0.0]])
-    L = np.asarray(control.acker(Ad.T, C.T, z), dtype=float).ravel()
-    return ObserverDesign(L, fast, z, factor)
 
 
 # --------------------------------------------------------------------------- kernel
@@ -351,6 +240,53 @@ def _network_arrays(net: BPNetwork | None, name: str, needed: bool):
     return net.kernel_arrays(4, name)
 
 
+def _checked_options(controller, inverse, observer, static, network_update, model_rate_factor, linear, i_range_A):
+    """The registered controller, ``N`` [-] and ``(i_min, i_max)`` [A], every option of
+    :func:`simulate_closed_loop` checked."""
+    ctrl = registered_controller(controller)
+    _check_choice("inverse", inverse, INVERSE_MODES)
+    _check_choice("observer", observer, OBSERVERS)
+    _check_choice("static", static, STATIC_MODES)
+    _check_choice("network_update", network_update, NETWORK_UPDATES)
+    if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
+        raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
+    n_factor = int(model_rate_factor)
+    if n_factor < 1:
+        raise ValueError(f"model_rate_factor must be >= 1, got {n_factor}")
+    if not isinstance(linear, SecondOrder):
+        raise TypeError(f"linear must be a SecondOrder, got {type(linear).__name__}")
+    i_lo, i_hi = (float(b) for b in i_range_A)
+    if not (math.isfinite(i_lo) and math.isfinite(i_hi) and i_hi > i_lo):
+        raise ValueError(f"i_range_A must be finite with high > low, got {tuple(i_range_A)}")
+    return ctrl, n_factor, i_lo, i_hi
+
+
+def _excitations(ctrl, controller, inverse, displacement_m, velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, noise_N,
+                 current_A):  # fmt: skip
+    """The excitations of :func:`simulate_closed_loop` as float64 arrays of shape (runs, n), checked: ``x``,
+    ``v``, ``y*``, ``y*'``, ``y*''``, the noise and the open-loop current (zeros where not given)."""
+    x = _runs_array(displacement_m, "displacement_m", None, None)
+    n_runs, n = x.shape
+    if n == 0 or n_runs == 0:
+        raise ValueError("the excitation must have at least one run and one sample")
+    v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
+    yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
+    zeros = np.zeros((n_runs, n))
+    if ctrl.uses_reference_derivatives and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
+        raise ValueError(f"controller={controller!r} needs dy_ref_N_s and ddy_ref_N_s2")
+    dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
+    ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
+    noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
+    if inverse == "none" and current_A is None:
+        raise ValueError('inverse="none" needs current_A')
+    cur = zeros if current_A is None else _runs_array(current_A, "current_A", n_runs, n)
+    for name, arr in (("displacement_m", x), ("velocity_m_s", v), ("y_ref_N", yr), ("dy_ref_N_s", dyr),
+                      ("ddy_ref_N_s2", ddyr), ("noise_N", noise), ("current_A", cur)):  # fmt: skip
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite")
+    return x, v, yr, dyr, ddyr, noise, cur
+
+
 def simulate_closed_loop(
     forward_net: BPNetwork | None,
     inverse_net: BPNetwork | None,
@@ -377,7 +313,7 @@ def simulate_closed_loop(
     band_limit: bool = False,
     context: ControllerContext | None = None,
 ) -> ClosedLoopResponse:
-    """Simulate a batch of closed-loop runs (see the module docstring for the loop).
+    """Simulate a batch of closed-loop runs (the loop: ``docs/engine.md``).
 
     Parameters
     ----------
@@ -422,13 +358,13 @@ def simulate_closed_loop(
     static : {"network", "pass"}
         Static block: the forward network, or ``F = u`` (a unit static block, for linear checks).
     observer_pole_factor : float
-        Observer poles as a multiple of the law's poles [-] (:func:`observer_gain`).
+        Observer poles as a multiple of the law's poles [-] (:func:`~mrcascade.control.observer.observer_gain`).
     network_update : {"hold", "delay_line"}
         Networks at the model samples with their outputs held, or at every control step with a
-        one-model-period delay line on their memory inputs (see the module docstring).
+        one-model-period delay line on their memory inputs (``docs/engine.md``).
     band_limit : bool
         A desired force outside the forward network's force band at ``i_range_A`` gets the end current of
-        the nearer edge, without the inverse network (see the module docstring).
+        the nearer edge, without the inverse network (``docs/engine.md``).
 
     Returns
     -------
@@ -440,41 +376,13 @@ def simulate_closed_loop(
         On an unknown option, a non-integer or non-positive ``model_rate_factor``, a missing network
         or signal, mismatched shapes, or non-finite excitations.
     """
-    ctrl = registered_controller(controller)
-    _check_choice("inverse", inverse, INVERSE_MODES)
-    _check_choice("observer", observer, OBSERVERS)
-    _check_choice("static", static, STATIC_MODES)
-    _check_choice("network_update", network_update, NETWORK_UPDATES)
-    if isinstance(model_rate_factor, bool) or not isinstance(model_rate_factor, int | np.integer):
-        raise ValueError(f"model_rate_factor must be an integer, got {model_rate_factor!r}")
-    n_factor = int(model_rate_factor)
-    if n_factor < 1:
-        raise ValueError(f"model_rate_factor must be >= 1, got {n_factor}")
-    if not isinstance(linear, SecondOrder):
-        raise TypeError(f"linear must be a SecondOrder, got {type(linear).__name__}")
-    i_lo, i_hi = (float(b) for b in i_range_A)
-    if not (math.isfinite(i_lo) and math.isfinite(i_hi) and i_hi > i_lo):
-        raise ValueError(f"i_range_A must be finite with high > low, got {tuple(i_range_A)}")
-
-    x = _runs_array(displacement_m, "displacement_m", None, None)
+    ctrl, n_factor, i_lo, i_hi = _checked_options(
+        controller, inverse, observer, static, network_update, model_rate_factor, linear, i_range_A
+    )
+    x, v, yr, dyr, ddyr, noise, cur = _excitations(
+        ctrl, controller, inverse, displacement_m, velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, noise_N, current_A
+    )
     n_runs, n = x.shape
-    if n == 0 or n_runs == 0:
-        raise ValueError("the excitation must have at least one run and one sample")
-    v = _runs_array(velocity_m_s, "velocity_m_s", n_runs, n)
-    yr = _runs_array(y_ref_N, "y_ref_N", n_runs, n)
-    zeros = np.zeros((n_runs, n))
-    if ctrl.uses_reference_derivatives and (dy_ref_N_s is None or ddy_ref_N_s2 is None):
-        raise ValueError(f"controller={controller!r} needs dy_ref_N_s and ddy_ref_N_s2")
-    dyr = zeros if dy_ref_N_s is None else _runs_array(dy_ref_N_s, "dy_ref_N_s", n_runs, n)
-    ddyr = zeros if ddy_ref_N_s2 is None else _runs_array(ddy_ref_N_s2, "ddy_ref_N_s2", n_runs, n)
-    noise = zeros if noise_N is None else _runs_array(noise_N, "noise_N", n_runs, n)
-    if inverse == "none" and current_A is None:
-        raise ValueError('inverse="none" needs current_A')
-    cur = zeros if current_A is None else _runs_array(current_A, "current_A", n_runs, n)
-    for name, arr in (("displacement_m", x), ("velocity_m_s", v), ("y_ref_N", yr), ("dy_ref_N_s", dyr),
-                      ("ddy_ref_N_s2", ddyr), ("noise_N", noise), ("current_A", cur)):  # fmt: skip
-        if not np.all(np.isfinite(arr)):
-            raise ValueError(f"{name} must be finite")
     force0 = _per_run(force0_N, "force0_N", n_runs)
     current0 = _per_run(i_lo if current0_A is None else current0_A, "current0_A", n_runs)
 

@@ -1,29 +1,13 @@
 """The triple-step force controller of Section 3.2, equations (3)-(25).
 
-The plant is the linear block of the Hammerstein model in the paper's form (3)::
+The plant is the linear block in the paper's form (3), ``x1' = x2, x2' = a x1 + b x2 + u, y = c x1``
+(:class:`PlantModel`); the law is ``u = u0 + u1 + u2``, a steady-state-like part, a feedforward of the
+reference dynamics and an error feedback (:class:`TripleStepGains`, :func:`feedback_coefficients`), run
+sample by sample by :class:`TripleStepLaw` (:func:`triple_step_update`, numba-compatible).  Two slips of
+the paper, the output gain and the expansion of (23), are corrected and can be switched back
+(``output_gain``, ``form``); :func:`error_poles` are the roots of the error's characteristic polynomial.
 
-    x1' = x2,   x2' = a x1 + b x2 + u,   y = c x1
-
-with the force ``y`` and the input ``u`` in N, ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2], hence
-``x1`` [N s^2] and ``x2`` [N s].  The law is ``u = u0 + u1 + u2``: a steady-state-like part
-``u0 = -a x1`` (6), a feedforward of the reference dynamics ``u1`` (9) and an error feedback ``u2``
-(23)/(24).  ``e1 = y* - y`` is the tracking error [N], ``chi`` its time integral [N s].
-
-Two slips of the paper are corrected here and can be switched back (ERRATA):
-
-* **Output gain** (``output_gain``).  Along the model ``y'' = c (a x1 + b x2 + u)``; (8)-(9) drop
-  ``c``.  ``"corrected"``: ``u1 = y*''/c - b x2`` and ``u2 = v/c``, so ``y'' = y*'' + v`` and
-  ``e1'' = -v``.  ``"printed"``: ``u1 = y*'' - b x2`` and ``u2 = v``, so
-  ``e1'' = (1 - c) y*'' - c v``.
-* **Expansion of (23)** (``form``).  With ``e3 = e2* - e2``, ``e2* = -k1 e1 - k0 chi`` and
-  ``e2 = e1'``, (23) ``v = k1 e1' + (k0 + 1) e1 - k2 e3`` is
-  ``v = (k0 + 1 + k1 k2) e1 + k0 k2 chi + (k1 + k2) e1'`` (``"corrected"``).  The printed (24)
-  ``v = (k0 + 1 - k1^2 + k1 k2) e1 + k0 (k2 - k1) chi + k2 e1'`` (``"printed"``) follows from
-  putting ``e1' = e2*`` into the term ``k1 e1'`` only; it equals (23) with ``k2`` replaced by
-  ``k2 - k1`` and is unstable whenever ``k2 < k1``, as with the paper's gains.
-
-Under the corrected law the error obeys ``e1'' = -(kp e1 + ki chi + kd e1')``, whose characteristic
-polynomial is ``s^3 + kd s^2 + kp s + ki`` (:func:`feedback_coefficients`, :func:`error_poles`).
+See ``docs/triple_step.md`` for the law, the two slips and the error dynamics.
 """
 
 from __future__ import annotations
@@ -241,50 +225,6 @@ def error_poles(gains: TripleStepGains, form: Form = "corrected") -> np.ndarray:
     real part (most negative first)."""
     p = np.asarray(control.poles(error_dynamics(gains, form)))
     return p[np.lexsort((p.imag, p.real))]
-
-
-def closed_loop(
-    plant: PlantModel, gains: TripleStepGains, form: Form = "corrected", output_gain: OutputGain = "corrected"
-) -> control.StateSpace:
-    """The plant (3) under the triple-step law with exact states, continuous time.
-
-    ``u = -a x1 + (g y*'' - b x2) + g v`` with ``v = kp e1 + ki chi + kd e1'``, ``e1 = y* - c x1``,
-    ``e1' = y*' - c x2``, ``chi' = e1`` and ``g`` from :meth:`PlantModel.input_scale`.
-
-    Parameters
-    ----------
-    plant : PlantModel
-        ``a`` [1/s^2], ``b`` [1/s], ``c`` [1/s^2].
-    gains : TripleStepGains
-        ``k0`` [1/s^2], ``k1`` [1/s], ``k2`` [1/s].
-    form : {"corrected", "printed"}
-        Expansion of (23) (:func:`feedback_coefficients`).
-    output_gain : {"corrected", "printed"}
-        Whether the output gain ``c`` is divided out of the feedforward and the feedback.
-
-    Returns
-    -------
-    control.StateSpace
-        States ``x1`` [N s^2], ``x2`` [N s], ``chi`` [N s]; inputs the reference and its first two
-        derivatives ``y_ref`` [N], ``dy_ref`` [N/s], ``ddy_ref`` [N/s^2]; outputs the force ``y`` [N],
-        the error ``e1`` [N] and the plant input ``u`` [N].  Start it from ``x = 0`` for a plant at
-        rest with the integral reset.
-    """
-    k = feedback_coefficients(gains, form)
-    g = plant.input_scale(output_gain)
-    a, b, c = plant.a, plant.b, plant.c
-    # u = Ku x + Lu r, with x = (x1, x2, chi) and r = (y_ref, dy_ref, ddy_ref)
-    Ku = np.array([-a - g * k.kp * c, -b - g * k.kd * c, g * k.ki])
-    Lu = np.array([g * k.kp, g * k.kd, g])
-    A = np.array([[0.0, 1.0, 0.0], [a, b, 0.0], [-c, 0.0, 0.0]])
-    A[1] += Ku
-    B = np.array([[0.0, 0.0, 0.0], Lu, [1.0, 0.0, 0.0]])
-    C = np.array([[c, 0.0, 0.0], [-c, 0.0, 0.0], Ku])
-    D = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], Lu])
-    return control.ss(
-        A, B, C, D, states=["x1", "x2", "chi"], inputs=["y_ref", "dy_ref", "ddy_ref"], outputs=["y", "e1", "u"],
-        name=f"closed_loop_{form}_{output_gain}",
-    )  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -512,44 +452,3 @@ class TripleStepLaw:
             self.coefficients(), state.chi, state.e1_prev, y_ref, dy_ref, ddy_ref, x1, x2, y, bool(saturated)
         )
         return LawStep(TripleStepState(float(chi), float(e1)), ControlOutput(float(u), float(u0), float(u1), float(u2)))
-
-
-def sampled_closed_loop(law: TripleStepLaw) -> control.StateSpace:
-    """The plant (3), discretised exactly under a zero-order hold, with :class:`TripleStepLaw` unsaturated.
-
-    Parameters
-    ----------
-    law : TripleStepLaw
-        The law; its ``dt`` [s] is the sample time.
-
-    Returns
-    -------
-    control.StateSpace
-        Discrete-time, sample time ``law.dt``; states ``x1`` [N s^2], ``x2`` [N s], ``chi`` [N s],
-        ``e1_prev`` [N]; inputs ``y_ref`` [N], ``dy_ref`` [N/s], ``ddy_ref`` [N/s^2]; outputs ``y``
-        [N], ``e1`` [N], ``u`` [N].  Its poles tell whether the sampled loop is stable at ``dt``.
-    """
-    p, k, dt = law.plant, law.feedback, law.dt
-    g = p.input_scale(law.output_gain)
-    plant_d = control.c2d(p.state_space(), dt, method="zoh")
-    Ad, Bd = np.asarray(plant_d.A, dtype=float), np.asarray(plant_d.B, dtype=float)[:, 0]
-    # rows over x = (x1, x2, chi, e1_prev) and r = (y_ref, dy_ref, ddy_ref)
-    e1_x, e1_r = np.array([-p.c, 0.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0])
-    if law.derivative == "model":
-        de1_x, de1_r = np.array([0.0, -p.c, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])
-    else:
-        de1_x, de1_r = (e1_x - np.array([0.0, 0.0, 0.0, 1.0])) / dt, e1_r / dt
-    u_x = np.array([-p.a, -p.b, 0.0, 0.0]) + g * (k.kp * e1_x + k.ki * np.array([0.0, 0.0, 1.0, 0.0]) + k.kd * de1_x)
-    u_r = g * (np.array([0.0, 0.0, 1.0]) + k.kp * e1_r + k.kd * de1_r)
-    A = np.zeros((4, 4))
-    A[:2, :2] = Ad
-    A[:2] += np.outer(Bd, u_x)
-    A[2] = np.array([0.0, 0.0, 1.0, 0.0]) + dt * e1_x
-    A[3] = e1_x
-    B = np.vstack([np.outer(Bd, u_r), dt * e1_r, e1_r])
-    C = np.vstack([[p.c, 0.0, 0.0, 0.0], e1_x, u_x])
-    D = np.vstack([np.zeros(3), e1_r, u_r])
-    return control.ss(
-        A, B, C, D, dt, states=["x1", "x2", "chi", "e1_prev"], inputs=["y_ref", "dy_ref", "ddy_ref"],
-        outputs=["y", "e1", "u"], name=f"sampled_{law.form}_{law.output_gain}",
-    )  # fmt: skip
