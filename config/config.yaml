@@ -198,6 +198,12 @@ control:
     reference_frequency_Hz: 5.0
     duration_s: 1.0
     settle_s: 0.4            # the error is measured after this time [s]
+  lower_levels:              # settings of the baseline lower levels beside the paper's two (ERRATA.md, E33)
+    heaviside: {}            # clipped-optimal law (Dyke et al. 1996): no settings beyond the current range
+    inverse_pi:              # the inverse model with PI feedback on the measured force
+      driver_time_constant_s: 0.005263  # the current driver's lag of the design plant G(s)/(tau s + 1) [s]
+      crossover_plant_phase_deg: -45.0  # the PI loop crosses over where the design plant's phase is this [deg]
+      phase_margin_deg: 60.0            # with this phase margin [deg]
 
 simulation:
   # Section 4: force tracking on the identified Hammerstein model (ERRATA.md, E22-E24).

@@ -53,3 +53,15 @@ def test_systematic_misses_are_ordered_by_their_distance_from_the_paper():
     assert misses["measure"].tolist() == ["mse_kN2", "max_error_kN"]
     assert misses["above"].tolist() == [0, 3]
     assert "mean square errors (`mse_kN2`) are below the paper's in 4 of 4 rows" in report.headline(_comparison(rows))
+
+
+def test_the_claims_sentence_counts_the_papers_claims_apart_from_ours_about_the_baselines():
+    claims = pd.DataFrame({
+        "section": ["2.1", "4", "5", "baseline", "baseline"],
+        "verdict": ["holds", "does not hold", "not testable here", "holds", "does not hold"],
+    })  # fmt: skip
+    text = report.claims_summary(claims)
+    assert text.startswith("Of the paper's 3 qualitative claims: 1 holds, 1 does not hold, 1 not testable here.")
+    assert text.endswith("Of the 2 claims that the cascade tracks better than a baseline controller (ours, not the "
+                         "paper's): 1 hold.")  # fmt: skip
+    assert report.claims_summary(claims[claims["section"] != "baseline"]).count("Of the") == 1

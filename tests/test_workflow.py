@@ -495,7 +495,8 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     claims = pd.read_csv(run / "results/tables/claims.csv")
     within = int(comparison["within_tolerance"].sum())
     assert f"{within} of {int(comparison['ours'].notna().sum())} numbers the paper reports" in page
-    assert f"Of the paper's {len(claims)} qualitative claims: {int((claims['verdict'] == 'holds').sum())} holds" in page
+    paper = claims[claims["section"].astype(str) != "baseline"]
+    assert f"Of the paper's {len(paper)} qualitative claims: {int((paper['verdict'] == 'holds').sum())} holds" in page
     for quantity in comparison["quantity"]:
         assert quantity in page
     for claim in claims["claim"]:

@@ -241,11 +241,10 @@ def tracking(series: pd.DataFrame, signal: str, title: str, paths: Sequence[str]
 def five_frequency(table: pd.DataFrame, paths: Sequence[str]) -> None:
     """Max error, error percentage and MSE of the sinusoidal reference against frequency, per controller."""
     fig, axes = plt.subplots(1, 3, figsize=(10.0, 3.4), layout="constrained")
-    labels = {"cascade": "cascaded control", "olc_im": "OLC-IM"}
     for c, sel in table.groupby("controller", sort=False):
         sel = sel.sort_values("frequency_Hz")
         for ax, col in zip(axes, ("max_error_kN", "error_pct", "mse_kN2"), strict=True):
-            ax.plot(sel["frequency_Hz"], sel[col], marker="o", label=labels.get(c, c))
+            ax.plot(sel["frequency_Hz"], sel[col], marker="o", **_style(c))
     for ax, ylabel in zip(axes, ("Max error / kN", "Error percentage / %", "MSE / kN$^2$"), strict=True):
         ax.set(xscale="log", xlabel="Reference frequency / Hz", ylabel=ylabel)
     axes[2].set_yscale("log")
@@ -253,11 +252,11 @@ def five_frequency(table: pd.DataFrame, paths: Sequence[str]) -> None:
     save(fig, paths)
 
 
-_LOWER_STYLE = {
-    "cascade": {"color": "C3", "ls": "-", "label": "cascaded control"},
-    "olc_im": {"color": "C0", "ls": ":", "label": "OLC-IM"},
-    "passive": {"color": "k", "ls": "--", "label": "passive"},
-}
+def _style(lower: str) -> dict:
+    """Label, line style and color of a lower-level controller, from its registry entry."""
+    from .control.lower import style
+
+    return style(lower)
 
 
 def seat_tracking(series: pd.DataFrame, roads: Sequence[str], condition: str, title: str,
@@ -269,7 +268,7 @@ def seat_tracking(series: pd.DataFrame, roads: Sequence[str], condition: str, ti
             run = series[series["test_id"] == f"{condition}/{road}/{lower}"]
             if run.empty:
                 raise ValueError(f"no run {condition}/{road}/{lower}")
-            style = _LOWER_STYLE[lower]
+            style = _style(lower)
             if lower == "cascade":
                 ax.plot(run["time_s"], run["force_desired_N"] * 1e-3, color="C1", lw=1.0, label="desired (cascade run)")
             ax.plot(run["time_s"], run["force_N"] * 1e-3, color=style["color"], ls=style["ls"], lw=1.0,
@@ -284,14 +283,16 @@ def seat_tracking(series: pd.DataFrame, roads: Sequence[str], condition: str, ti
 def seat_bumps(series: pd.DataFrame, road: str, condition: str, title: str, paths: Sequence[str]) -> None:
     """Figs. 16-17: road, seat acceleration, damping force against desired, suspension stroke."""
     fig, axes = plt.subplots(4, 1, figsize=(8.0, 9.0), sharex=True, layout="constrained")
-    runs = {lower: series[series["test_id"] == f"{condition}/{road}/{lower}"] for lower in _LOWER_STYLE}
+    runs = {
+        lower: series[series["test_id"] == f"{condition}/{road}/{lower}"] for lower in ("cascade", "olc_im", "passive")
+    }
     if any(r.empty for r in runs.values()):
         raise ValueError(f"missing runs of {condition}/{road}")
     ref = runs["cascade"]
     axes[0].plot(ref["time_s"], ref["road_m"], color="0.3", lw=1.0, label="road")
     axes[0].plot(ref["time_s"], ref["base_displacement_m"], color="0.6", lw=1.0, ls="--", label="cab floor")
     for lower, run in runs.items():
-        st = _LOWER_STYLE[lower]
+        st = _style(lower)
         axes[1].plot(run["time_s"], run["seat_acceleration_m_s2"], color=st["color"], ls=st["ls"], lw=1.0,
                      label=st["label"])  # fmt: skip
         axes[3].plot(run["time_s"], run["stroke_m"] * 1e3, color=st["color"], ls=st["ls"], lw=1.0, label=st["label"])
@@ -314,7 +315,7 @@ def temperature_sweep(table: pd.DataFrame, paths: Sequence[str]) -> None:
     """Force-tracking MSE and max error of both controllers against the damper temperature."""
     fig, (ax_m, ax_e) = plt.subplots(1, 2, figsize=(9.0, 3.4), layout="constrained")
     for lower, sel in table.groupby("controller", sort=False):
-        st = _LOWER_STYLE[lower]
+        st = _style(lower)
         ax_m.plot(sel["temperature_C"], sel["mse_kN2"], marker="o", color=st["color"], ls=st["ls"], label=st["label"])
         ax_e.plot(sel["temperature_C"], sel["max_error_kN"], marker="o", color=st["color"], ls=st["ls"],
                   label=st["label"])  # fmt: skip

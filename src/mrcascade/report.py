@@ -99,11 +99,21 @@ def headline(comparison: pd.DataFrame) -> str:
     return text + " Systematic: " + "; ".join(parts) + "."
 
 
+BASELINE_SECTION = "baseline"  # claims of ours about the baseline controllers, not the paper's
+
+
 def claims_summary(claims: pd.DataFrame) -> str:
-    """One sentence: how many claims hold, do not hold, or cannot be tested here."""
-    counts = claims["verdict"].value_counts()
+    """One sentence: how many of the paper's claims hold, do not hold, or cannot be tested here, and how many
+    of our claims about the baselines (section ``baseline``) hold."""
+    ours = claims["section"].astype(str) == BASELINE_SECTION
+    counts = claims.loc[~ours, "verdict"].value_counts()
     parts = [f"{int(counts.get(v, 0))} {v}" for v in ("holds", "does not hold", "not testable here")]
-    return f"Of the paper's {len(claims)} qualitative claims: " + ", ".join(parts) + "."
+    text = f"Of the paper's {int((~ours).sum())} qualitative claims: " + ", ".join(parts) + "."
+    if ours.any():
+        held = int((claims.loc[ours, "verdict"] == "holds").sum())
+        text += (f" Of the {int(ours.sum())} claims that the cascade tracks better than a baseline controller "
+                 f"(ours, not the paper's): {held} hold.")  # fmt: skip
+    return text
 
 
 def figure_links(figures: Sequence[str | os.PathLike], page: str | os.PathLike) -> str:

@@ -118,7 +118,7 @@ MEASURED_FORWARD_SETTINGS = {
 }
 HIDDEN_SIZES = config["identification"]["hidden_study"]["sizes"]
 MODEL_SAMPLE_TIME_S = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
-CONTROL_SETTINGS = subset(config["control"], "gains", "law", "rate_Hz")
+CONTROL_SETTINGS = subset(config["control"], "gains", "law", "rate_Hz", "lower_levels")
 _SIMULATION_COMMON = ("network_update", "band_limit", "observer_pole_factor", "current_range_A", "percent_base_N",
                       "motion")  # fmt: skip
 SECTION4_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references")

@@ -304,7 +304,7 @@ properties:
   control:
     type: object
     additionalProperties: false
-    required: [gains, law, rate_Hz, rate_study]
+    required: [gains, law, rate_Hz, rate_study, lower_levels]
     properties:
       gains:
         type: object
@@ -319,6 +319,20 @@ properties:
           form: {enum: [corrected, printed]}
           output_gain: {enum: [corrected, printed]}
       rate_Hz: {type: number, minimum: 100, maximum: 1000000}
+      lower_levels:
+        type: object
+        additionalProperties: false
+        required: [heaviside, inverse_pi]
+        properties:
+          heaviside: {type: object, additionalProperties: false, properties: {}}
+          inverse_pi:
+            type: object
+            additionalProperties: false
+            required: [driver_time_constant_s, crossover_plant_phase_deg, phase_margin_deg]
+            properties:
+              driver_time_constant_s: {type: number, exclusiveMinimum: 0, maximum: 1}
+              crossover_plant_phase_deg: {type: number, exclusiveMinimum: -180, exclusiveMaximum: 0}
+              phase_margin_deg: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 90}
       rate_study:
         type: object
         additionalProperties: false

@@ -27,6 +27,7 @@ import pandas as pd
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from .engine import ClosedLoopResponse, simulate_closed_loop
+from .lower import ControllerContext, tracking_controllers
 from .triple_step import TripleStepLaw
 
 __all__ = [
@@ -233,7 +234,7 @@ def run_tracking(
     forward_net: BPNetwork, inverse_net: BPNetwork, linear: SecondOrder, law: TripleStepLaw, model_rate_factor: int,
     spec: Mapping, t, motion: PistonMotion, *, controller: str, noise_N=None, i_range_A: Sequence[float] = (0.0, 1.0),
     network_update: str = "delay_line", band_limit: bool = True, observer_pole_factor: float = 2.0,
-    observer: str = "model",
+    observer: str = "model", context: ControllerContext | None = None,
 ) -> ClosedLoopResponse:  # fmt: skip
     """One closed-loop tracking run of ``spec`` along ``motion`` (one engine call).
 
@@ -245,7 +246,7 @@ def run_tracking(
         velocity_m_s=motion.velocity_m_s, y_ref_N=ref[0], dy_ref_N_s=ref[1], ddy_ref_N_s2=ref[2], noise_N=noise_N,
         force0_N=float(ref[0][0]),
         controller=controller, i_range_A=i_range_A, network_update=network_update, band_limit=band_limit,
-        observer_pole_factor=observer_pole_factor, observer=observer,
+        observer_pole_factor=observer_pole_factor, observer=observer, context=context,
     )  # fmt: skip
 
 
@@ -278,6 +279,8 @@ class TrackingSetup:
         Control steps per model sample [-].
     settings : mapping
         The ``simulation`` section of the configuration (motion, options, percent base).
+    lower_levels : mapping
+        Per-controller settings (``control.lower_levels``).
     """
 
     forward_net: BPNetwork
@@ -286,6 +289,12 @@ class TrackingSetup:
     law: TripleStepLaw
     model_rate_factor: int
     settings: Mapping
+    lower_levels: Mapping = dataclasses.field(default_factory=dict)
+
+    @property
+    def context(self) -> ControllerContext:
+        """What the controllers' parameters are built from."""
+        return ControllerContext(self.law, self.engine_options["i_range_A"], 0.0, self.lower_levels)
 
     @property
     def engine_options(self) -> dict:
@@ -305,7 +314,7 @@ class TrackingSetup:
         )  # fmt: skip
 
     def run(self, spec: Mapping, t, motion: PistonMotion, controller: str, **overrides) -> ClosedLoopResponse:
-        opts = {**self.engine_options, **overrides}
+        opts = {**self.engine_options, "context": self.context, **overrides}
         return run_tracking(self.forward_net, self.inverse_net, self.linear, self.law, self.model_rate_factor,
                             spec, t, motion, controller=controller, **opts)  # fmt: skip
 
@@ -400,6 +409,8 @@ def variant_rows(setup: TrackingSetup, case: TrackingCase, spec: Mapping, noise_
 
 # --------------------------------------------------------------------------- Table 2 and the five-frequency study
 
+PAPER_ORDER = ("cascade", "olc_im")  # the paper's two lower levels first, then every other registered one
+
 
 @dataclass(frozen=True, eq=False)
 class Section4Result:
@@ -413,12 +424,14 @@ class Section4Result:
 
 
 def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: int,
-                 controllers: Sequence[str] = ("cascade", "olc_im")) -> Section4Result:  # fmt: skip
+                 controllers: Sequence[str] | None = None) -> Section4Result:  # fmt: skip
     """Table 2: each reference of ``setup.settings["references"]`` tracked by each controller on the
-    Hammerstein model, with the paper's values (``ref``, :func:`~mrcascade.tables.read_reference_values`)
-    beside the cascade and their ratios; the motion candidates and the cascade's variants."""
+    Hammerstein model (every registered tracking controller unless ``controllers`` names some), with the
+    paper's values (``ref``, :func:`~mrcascade.tables.read_reference_values`) beside the cascade and their
+    ratios; the motion candidates and the cascade's variants."""
     from ..tables import reference
 
+    controllers = tracking_controllers(PAPER_ORDER) if controllers is None else list(controllers)
     base = float(setup.settings["percent_base_N"])
     rows, candidates, variants, frames = [], [], [], []
     for signal, spec in setup.settings["references"].items():
@@ -431,7 +444,9 @@ def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: 
                 row.update({f"paper_{q}": reference(ref, f"table2_{signal}_{k}") for q, k in paper})
             rows.append(row)
             frames.append(case.frame())
-        variants += variant_rows(setup, cases[0], spec, noise_N, seed)
+        cascade = [case for case in cases if case.controller == "cascade"]
+        if cascade:
+            variants += variant_rows(setup, cascade[0], spec, noise_N, seed)
     table = pd.DataFrame(rows)
     for q in ("max_error_kN", "mse_kN2"):
         table[f"ratio_{q}"] = table[q] / table[f"paper_{q}"]
@@ -439,10 +454,12 @@ def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: 
                           pd.concat(frames, ignore_index=True))  # fmt: skip
 
 
-def five_frequency_study(setup: TrackingSetup, controllers: Sequence[str] = ("cascade", "olc_im"),
+def five_frequency_study(setup: TrackingSetup, controllers: Sequence[str] | None = None,
                          ) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
     """The sinusoidal reference at each frequency of ``setup.settings["five_frequency"]``, tracked by each
-    controller; returns the table and the time series (every ``record_every``-th sample)."""
+    controller (every registered tracking controller by default); returns the table and the time series
+    (every ``record_every``-th sample)."""
+    controllers = tracking_controllers(PAPER_ORDER) if controllers is None else list(controllers)
     study = setup.settings["five_frequency"]
     base = float(setup.settings["percent_base_N"])
     keep = int(setup.settings["record_every"])

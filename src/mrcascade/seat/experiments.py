@@ -8,6 +8,7 @@ the seat's ride comfort (ISO 2631-1) for every road and controller.
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ import pandas as pd
 
 from ..comfort import ride_comfort
 from ..control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
-from ..control.lower import registered
+from ..control.lower import ControllerContext, registered, tracking_controllers
 from ..control.rates import model_rate_factor
 from ..control.triple_step import PlantModel, TripleStepLaw
 from ..identification.bpnet import BPNetwork
@@ -83,6 +84,7 @@ class RigSetup:
     model_rate_factor: int
     settings: Mapping  # the seat section of the config
     simulation: Mapping  # the simulation section (band limit, current range, observer)
+    lower_levels: Mapping = dataclasses.field(default_factory=dict)  # per-controller settings (control.lower_levels)
 
     @classmethod
     def build(cls, testbed, forward_net, inverse_net, linear, control_cfg, seat_cfg, sim_cfg, model_sample_time_s):
@@ -97,7 +99,8 @@ class RigSetup:
         )  # fmt: skip
         vehicle = QuarterVehicle.from_mapping(seat_cfg["vehicle"]) if seat_cfg["base_motion"] == "vehicle" else None
         factor = model_rate_factor(model_sample_time_s, control_cfg["rate_Hz"])
-        return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat_cfg, sim_cfg)
+        return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat_cfg, sim_cfg,
+                   control_cfg.get("lower_levels", {}))  # fmt: skip
 
     def base_motion(self, road: RoadProfile) -> BaseMotion:
         return cab_floor_motion(self.vehicle, road.time_s, road.elevation_m)
@@ -109,15 +112,17 @@ class RigSetup:
         rng = np.random.default_rng([seed, 5, registered().index(lower)])
         noise = sensors.force_noise_N * rng.standard_normal((len(bases), n))
         sim = self.simulation
+        i_range = tuple(float(i) for i in sim["current_range_A"])
+        context = ControllerContext(self.law, i_range, float(self.settings["passive_current_A"]), self.lower_levels)
         return simulate_rig(
             self.testbed, self.rig, self.smc, self.law, self.forward_net, self.inverse_net, self.model_rate_factor,
             bases, lower=lower, initial_temperature_C=temperature_C,
             passive_current_A=float(self.settings["passive_current_A"]),
-            i_range_A=tuple(float(i) for i in sim["current_range_A"]), band_limit=bool(sim["band_limit"]),
+            i_range_A=i_range, band_limit=bool(sim["band_limit"]),
             reference_filter_Hz=float(self.settings["reference_filter_Hz"]),
             observer_pole_factor=float(sim["observer_pole_factor"]), force_noise_N=noise,
             force_offset_N=float(sensors.force_offset_N), project_desired=bool(self.settings["project_desired"]),
-            desired_lag_s=float(self.settings["desired_lag_s"]),
+            desired_lag_s=float(self.settings["desired_lag_s"]), context=context,
         )  # fmt: skip
 
 
@@ -183,12 +188,12 @@ def comfort_table(runs, settle: Mapping[str, float]) -> pd.DataFrame:
 
 
 def temperature_sweep(setup: RigSetup, road: RoadProfile, temperatures_C, settle_s: float, seed: int) -> pd.DataFrame:
-    """Force tracking of OLC-IM and the cascade on one road as the damper temperature rises (one batched
-    call per controller, one run per temperature)."""
+    """Force tracking of every tracking controller (OLC-IM and the cascade first) on one road as the damper
+    temperature rises (one batched call per controller, one run per temperature)."""
     base = setup.base_motion(road)
     temps = np.asarray(temperatures_C, dtype=float)
     rows = []
-    for lower in ("olc_im", "cascade"):
+    for lower in tracking_controllers(("olc_im", "cascade")):
         resp = setup.run([base] * temps.size, lower, temps, seed)
         for j, T in enumerate(temps):
             rows.append({"temperature_C": float(T), "controller": lower, **tracking_row(resp.frame(j), settle_s)})

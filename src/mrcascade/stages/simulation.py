@@ -44,7 +44,7 @@ def tracking_setup(input, params) -> TrackingSetup:
     law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), params.control)
     factor = model_rate_factor(params.model_sample_time_s, params.control["rate_Hz"])
     return TrackingSetup(forward_network(input.forward), inverse_network(input.inverse), linear, law, factor,
-                         params.simulation)  # fmt: skip
+                         params.simulation, params.control.get("lower_levels", {}))  # fmt: skip
 
 
 def section4_simulation(input, output, params) -> None:

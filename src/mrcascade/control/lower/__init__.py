@@ -19,11 +19,12 @@ from .registry import (
     registered,
     style,
     tracking_controllers,
+    unregister,
 )
 
 # The built-in controllers register themselves on import, in this order (the order of the tables' rows).
 # isort: off
-from . import passive, olc_im, cascade  # noqa: F401
+from . import passive, olc_im, cascade, heaviside, inverse_pi  # noqa: F401
 # isort: on
 
 __all__ = [
@@ -37,4 +38,5 @@ __all__ = [
     "registered",
     "style",
     "tracking_controllers",
+    "unregister",
 ]

@@ -17,7 +17,8 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-__all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "style", "tracking_controllers"]
+__all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "style", "tracking_controllers",
+           "unregister"]  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -124,6 +125,12 @@ def register(entry: LowerLevel) -> LowerLevel:
     return entry
 
 
+def unregister(name: str) -> None:
+    """Remove the controller ``name`` from the registry (a test's temporary controller)."""
+    entry = _REGISTRY.pop(name)
+    _BY_KEY.pop(entry.key, None)
+
+
 def controller(name: str) -> LowerLevel:
     """The registered controller ``name``; ``ValueError`` naming the registered ones otherwise."""
     try:
@@ -146,9 +153,14 @@ def style(name: str) -> dict:
     return out
 
 
-def tracking_controllers() -> list[str]:
-    """Names of the registered controllers that track a desired force, in registration order."""
-    return [n for n, c in _REGISTRY.items() if c.tracks_force]
+def tracking_controllers(first: tuple[str, ...] = ()) -> list[str]:
+    """Names of the registered controllers that track a desired force: those of ``first`` (in that order,
+    a study's historical order), then the others in registration order."""
+    tracking = [n for n, c in _REGISTRY.items() if c.tracks_force]
+    missing = [n for n in first if n not in tracking]
+    if missing:
+        raise ValueError(f"not registered tracking controllers: {missing}")
+    return [*first, *(n for n in tracking if n not in first)]
 
 
 # --------------------------------------------------------------------------- compiled dispatch
