@@ -24,7 +24,9 @@ __all__ = [
     "inverse_with_band",
     "law_update",
     "network4",
+    "no_start",
     "observer_step",
+    "reference_demand",
 ]
 
 # Signals of one control step, as a loop hands them to a controller (sig[SIG_*]), with units.
@@ -122,3 +124,14 @@ def store(out, r, k, values):
     """Write one control step's outputs: ``out[j, r, k] = values[j]`` for every row ``j``."""
     for j in range(len(values)):
         out[j, r, k] = values[j]
+
+
+@njit(cache=True)
+def no_start(p, s, sig):
+    """A controller's ``start`` that does nothing (its state stays zero)."""
+
+
+@njit(cache=True)
+def reference_demand(p, s, sig, diag):
+    """A controller's ``demand`` that passes the desired force on unchanged [N]."""
+    return sig[SIG_REF]

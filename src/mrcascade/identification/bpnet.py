@@ -18,13 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from .network_io import data_fingerprint, read_network, write_network
+from .network_io import read_network, write_network
 from .scaling import MinMaxScaler, frozen_array
 
 __all__ = [
     "BPNetwork",
     "FoldedWeights",
-    "data_fingerprint",  # its home is network_io; imported from here by mrcascade.pipeline
     "normalised_mse",
     "split_parameters",
 ]

@@ -25,7 +25,6 @@ from ..metrics import max_abs_error, nrmse, rms
 from .bpnet import BPNetwork
 from .features import free_run, previous
 from .free_run_training import Trajectories, train_free_run
-from .inverse_tracking import track_force, tracking_errors
 from .lm import LMSettings
 from .segments import checked_column, checked_range, clip, per_test, segment_offsets
 from .training import TrainingResult, train_lm
@@ -46,8 +45,6 @@ __all__ = [
     "inverse_free_run",
     "random_current_profile",
     "sample_time_s",
-    "track_force",  # its home is inverse_tracking; imported from here by mrcascade.pipeline
-    "tracking_errors",  # likewise
 ]
 
 

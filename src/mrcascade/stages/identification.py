@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..data import atomic_write, read_measured_files, read_parquet
-from ..identification.bpnet import BPNetwork, data_fingerprint
+from ..identification.bpnet import BPNetwork
 from ..identification.features import FORWARD_INPUTS, contiguous_split
 from ..identification.forward import (
     ablation_errors,
@@ -32,19 +32,15 @@ from ..identification.hammerstein import (
     save_linear_block,
     validation_errors,
 )
-from ..identification.inverse import (
-    INVERSE_INPUTS,
-    identification_errors,
-    identify_inverse,
-    track_force,
-    tracking_errors,
-)
+from ..identification.inverse import INVERSE_INPUTS, identification_errors, identify_inverse
+from ..identification.inverse_tracking import track_force, tracking_errors
 from ..identification.linear_block import (
     QuasiStaticSettings,
     linear_block_orders,
     linear_block_table,
 )
 from ..identification.linear_block import identify_linear_block as identify_block
+from ..identification.network_io import data_fingerprint
 from ..recording import present_views, write_recording
 from ..tables import read_reference_values, reference, write_table
 from ..testbed.calibration import measured_validation

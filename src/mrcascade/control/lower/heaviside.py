@@ -7,25 +7,10 @@ damper (no inverse network, no force band); ``F`` is the load cell's reading (se
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 from .. import kernels as kn
-from .registry import ControllerContext, LowerLevel, register
-
-
-def parameters(context: ControllerContext) -> np.ndarray:
-    return np.zeros(0)
-
-
-@njit(cache=True)
-def start(p, s, sig):
-    pass
-
-
-@njit(cache=True)
-def demand(p, s, sig, diag):
-    return sig[kn.SIG_REF]
+from .registry import LowerLevel, register
 
 
 @njit(cache=True)
@@ -34,6 +19,6 @@ def current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
     return sig[kn.SIG_IHI] if (u - f) * f > 0.0 else sig[kn.SIG_ILO]
 
 
-HEAVISIDE = register(LowerLevel(name="heaviside", label="clipped-optimal (Heaviside)", n_state=1,
-                                parameters=parameters, start=start, demand=demand, current=current,
+HEAVISIDE = register(LowerLevel(name="heaviside", label="clipped-optimal (Heaviside)",
+                                current=current,
                                 uses_inverse=False, color="C2", linestyle="-."))  # fmt: skip

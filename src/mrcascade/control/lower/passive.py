@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .. import kernels as kn
 from .registry import ControllerContext, LowerLevel, register
 
 
@@ -14,21 +13,11 @@ def parameters(context: ControllerContext) -> np.ndarray:
 
 
 @njit(cache=True)
-def start(p, s, sig):
-    pass
-
-
-@njit(cache=True)
-def demand(p, s, sig, diag):
-    return sig[kn.SIG_REF]
-
-
-@njit(cache=True)
 def current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
     return p[0]
 
 
-PASSIVE = register(LowerLevel(name="passive", label="passive", n_state=1, parameters=parameters, start=start,
-                              demand=demand, current=current, tracks_force=False, uses_inverse=False,
+PASSIVE = register(LowerLevel(name="passive", label="passive", parameters=parameters,
+                              current=current, tracks_force=False, uses_inverse=False,
                               initial_current=lambda context: context.passive_current_A, color="k",
                               linestyle="--"))  # fmt: skip

@@ -17,6 +17,8 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
+from .. import kernels as kn
+
 __all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "style", "tracking_controllers",
            "unregister"]  # fmt: skip
 
@@ -48,7 +50,12 @@ class ControllerContext:
         return float(self.law.dt)
 
 
-@dataclass(frozen=True)
+def no_parameters(context: ControllerContext) -> np.ndarray:
+    """The parameters of a controller that has none."""
+    return np.zeros(0)
+
+
+@dataclass(frozen=True, kw_only=True)
 class LowerLevel:
     """A lower-level controller (the registry entry; see ``docs/controllers.md``).
 
@@ -58,15 +65,15 @@ class LowerLevel:
         Registry name, used in tables and configs (``cascade``).
     label : str
         Label of figure legends (``cascaded control``).
+    current, start, demand : numba dispatchers
+        ``current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2) -> i`` at every network update (the coil current
+        [A]); ``start(p, s, sig)`` at the first control step (by default nothing); ``demand(p, s, sig, diag)
+        -> u`` at every control step (the desired static force [N]; by default the desired force itself).
+        ``sig`` and ``diag`` follow :data:`mrcascade.control.kernels.SIG_NAMES` and ``DIAG_NAMES``.
     n_state : int
-        Length of its float64 state vector, zeroed at the start of every run.
+        Length of its float64 state vector, zeroed at the start of every run (default 1).
     parameters : callable
-        ``parameters(context) -> numpy.ndarray``: its float64 parameter vector.
-    start, demand, current : numba dispatchers
-        ``start(p, s, sig)`` at the first control step; ``demand(p, s, sig, diag) -> u`` at every control
-        step (the desired static force [N]); ``current(p, s, u, sig, diag, Wi1, bi1, wi2, bi2) -> i`` at
-        every network update (the coil current [A]).  ``sig`` and ``diag`` follow
-        :data:`mrcascade.control.kernels.SIG_NAMES` and ``DIAG_NAMES``.
+        ``parameters(context) -> numpy.ndarray``: its float64 parameter vector (default: none).
     tracks_force : bool
         Whether it tracks a desired force (run in the tracking studies); False for the passive damper.
     uses_inverse : bool
@@ -82,11 +89,11 @@ class LowerLevel:
 
     name: str
     label: str
-    n_state: int
-    parameters: Callable[[ControllerContext], np.ndarray]
-    start: object
-    demand: object
     current: object
+    n_state: int = 1
+    parameters: Callable[[ControllerContext], np.ndarray] = no_parameters
+    start: object = kn.no_start
+    demand: object = kn.reference_demand
     tracks_force: bool = True
     uses_inverse: bool = True
     uses_reference_derivatives: bool = False
@@ -113,11 +120,14 @@ _BY_KEY: dict[str, LowerLevel] = {}
 
 
 def register(entry: LowerLevel) -> LowerLevel:
-    """Add ``entry`` to the registry (its key: name and source hash of the module of its functions)."""
+    """Add ``entry`` to the registry (its key: its name and a hash of the modules of its functions)."""
     if entry.name in _REGISTRY:
         raise ValueError(f"a controller named {entry.name!r} is registered already")
-    module = inspect.getmodule(entry.demand.py_func)
-    source = inspect.getsource(module) if module is not None else entry.name
+    modules = {inspect.getmodule(f.py_func) for f in (entry.start, entry.demand, entry.current)}
+    modules.add(inspect.getmodule(entry.parameters))
+    source = "".join(
+        inspect.getsource(m) for m in sorted((m for m in modules if m is not None), key=lambda m: m.__name__)
+    )
     key = f"{entry.name}@{hashlib.sha256(source.encode()).hexdigest()[:12]}"
     entry = LowerLevel(**{**entry.__dict__, "key": key})
     _REGISTRY[entry.name] = entry
