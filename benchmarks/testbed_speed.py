@@ -31,6 +31,7 @@ import numpy as np
 
 from mrcascade.config import load_config
 from mrcascade.protocol import generate_protocol, protocol_excitations, sine_test_id
+from mrcascade.settings import ProtocolSettings, from_mapping
 from mrcascade.signals import Excitation, sine_stroke
 from mrcascade.testbed import kernel
 from mrcascade.testbed.reference import STATE_SCALES, reference_response
@@ -110,7 +111,8 @@ def main() -> None:
     rows.append(("warm-up call (compile or cache load)", f"{time.perf_counter() - t0:8.2f} s"))
 
     # (a) the full protocol through respond().
-    exc = protocol_excitations(cfg["protocol"], rate, cfg["seed"])
+    protocol = from_mapping(ProtocolSettings, cfg["protocol"], "protocol")
+    exc = protocol_excitations(protocol, rate, cfg["seed"])
     sim_s = simulated_duration(exc)
     n_samples = sum(len(e.time_s) for e in exc)
     wall, _ = best_of(3, lambda: tb.respond(exc, T_amb))
@@ -121,7 +123,7 @@ def main() -> None:
 
     # (b) generate_protocol, sensors included (one call; the kernel is warm).
     t0 = time.perf_counter()
-    data = generate_protocol(tb, cfg["protocol"], "room", cfg["seed"], T_amb)
+    data = generate_protocol(tb, protocol, "room", cfg["seed"], T_amb)
     wall_gen = time.perf_counter() - t0
     rows.append(("(b) generate_protocol('room')", f"{wall_gen:8.3f} s  ({len(data.frame)} rows)"))
 

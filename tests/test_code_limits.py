@@ -28,12 +28,9 @@ MAX_MODULE_LINES = 500
 MAX_FUNCTION_CODE_LINES = 80
 MAX_DOCSTRING_LINES = 15
 
-# Modules exempt from the three size limits (not from the import and docs checks).  It is being
-# rewritten, which will bring it within the limits; remove the entry once the module complies
-# (test_every_exemption_is_still_needed says when).  Nothing else may be added here.
-SIZE_EXEMPT = {
-    "config.py",  # validate_config is 106 lines of code
-}
+# Modules exempt from the three size limits (not from the import and docs checks): none.  An entry may only
+# be added while its module is being rewritten (test_every_exemption_is_still_needed says when to remove it).
+SIZE_EXEMPT: set[str] = set()
 
 DOCS_REFERENCE = re.compile(r"\bdocs/[\w./-]+?\.md\b")
 MARKDOWN_LINK = re.compile(r"\]\(([^)#\s]+\.md)(?:#[^)]*)?\)")

@@ -24,8 +24,9 @@ from mrcascade.control.lower import (
 from mrcascade.control.lower.inverse_pi import pi_gains
 from mrcascade.control.section4 import TrackingSetup, table2_study
 from mrcascade.control.triple_step import PlantModel
+from mrcascade.settings import ReferenceSettings, from_mapping
 
-from .test_section4 import COMPOSITE, LINEAR, SETTINGS, SINE, _inverse_net, _law
+from .test_section4 import COMPOSITE, LINEAR, LOOP, MOTION, SINE, _inverse_net, _law
 
 LOWER_LEVELS = {"heaviside": {}, "inverse_pi": {"driver_time_constant_s": 0.005263, "crossover_plant_phase_deg": -45.0,
                                                 "phase_margin_deg": 60.0}}  # fmt: skip
@@ -59,11 +60,11 @@ def half_amp():
 def test_a_registered_controller_runs_through_the_section4_study(half_amp, random_frame, random_net):
     assert registered()[-1] == "half_amp" and "half_amp" in tracking_controllers()
     fwd = random_net(random_frame(), q=5, seed=3)
-    settings = {**SETTINGS, "references": {"fig11": {**SINE, "duration_s": 0.3, "settle_s": 0.1},
-                                           "fig12": {**COMPOSITE, "duration_s": 0.3, "settle_s": 0.1}}}  # fmt: skip
-    setup = TrackingSetup(fwd, _inverse_net(), LINEAR, _law(), 5, settings, LOWER_LEVELS)
+    references = {name: from_mapping(ReferenceSettings, {**spec, "duration_s": 0.3, "settle_s": 0.1})
+                  for name, spec in (("fig11", SINE), ("fig12", COMPOSITE))}  # fmt: skip
+    setup = TrackingSetup(fwd, _inverse_net(), LINEAR, _law(), 5, LOOP, MOTION, lower_levels=LOWER_LEVELS)
     ref = pd.DataFrame({"value": [0.0725]}, index=pd.Index(["table2_fig11_max_error"], name="id"))
-    result = table2_study(setup, ref, noise_N=0.0, seed=1)
+    result = table2_study(setup, references, ref, noise_N=0.0, seed=1)
     assert list(result.table2["controller"].unique()[:2]) == ["cascade", "olc_im"]  # the paper's two first
     rows = result.table2[result.table2["controller"] == "half_amp"]
     assert list(rows["signal"]) == ["fig11", "fig12"] and rows["mse_kN2"].notna().all()

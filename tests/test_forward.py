@@ -9,14 +9,15 @@ import pytest
 from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.forward import forward_errors, free_run_by_test, identify_forward, model_data
 from mrcascade.protocol import sine_amplitude_m
+from mrcascade.settings import ForwardTraining, from_mapping
 from mrcascade.signals import sine_stroke
 from mrcascade.testbed.rig import Testbed
 
-CFG = {
+CFG = from_mapping(ForwardTraining, {
     "decimate": 5, "train_fraction": 0.75, "validation_fraction": 0.2, "split_blocks": 2,
     "forward": {"n_hidden": 6, "seed": 1, "one_step": {"max_epochs": 100, "max_fail": 6},
                 "free_run": {"max_epochs": 15, "max_fail": 1000}},
-}  # fmt: skip
+})  # fmt: skip
 
 
 @pytest.fixture(scope="module")

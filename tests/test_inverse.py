@@ -25,18 +25,20 @@ from mrcascade.identification.inverse_tracking import track_force, tracking_erro
 from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.metrics import nrmse, rms
 from mrcascade.protocol import sine_amplitude_m
+from mrcascade.settings import ForwardTraining, InverseNetwork, from_mapping
 from mrcascade.signals import sine_stroke
 from mrcascade.testbed.rig import Testbed
 
-FORWARD_CFG = {
+FORWARD_CFG = from_mapping(ForwardTraining, {
     "decimate": 5, "train_fraction": 0.75, "validation_fraction": 0.2, "split_blocks": 2,
     "forward": {"n_hidden": 12, "seed": 1, "one_step": {"max_epochs": 100, "max_fail": 6},
                 "free_run": {"max_epochs": 15, "max_fail": 1000}},
-}  # fmt: skip
-INVERSE_CFG = {
-    "n_hidden": 12, "seed": 2, "levels_A": [0.0, 1.0], "hold_s": [0.02, 0.1],
+})  # fmt: skip
+INVERSE = {
+    "n_hidden": 12, "seed": 2, "profile_seed": 4, "levels_A": [0.0, 1.0], "hold_s": [0.02, 0.1],
     "one_step": {"max_epochs": 100, "max_fail": 6}, "free_run": {"max_epochs": 30, "max_fail": 1000000},
 }  # fmt: skip
+INVERSE_CFG = from_mapping(InverseNetwork, INVERSE)
 
 
 # --------------------------------------------------------------------------- synthetic data and networks
@@ -269,8 +271,8 @@ def test_inverse_inverts_the_forward_network_on_held_out_data(forward, segments,
 
 
 def test_identification_is_deterministic(forward, segments):
-    cfg = {**INVERSE_CFG, "n_hidden": 4, "one_step": {"max_epochs": 8, "max_fail": 6},
-           "free_run": {"max_epochs": 3, "max_fail": 1000}}  # fmt: skip
+    cfg = from_mapping(InverseNetwork, {**INVERSE, "n_hidden": 4, "one_step": {"max_epochs": 8, "max_fail": 6},
+                                        "free_run": {"max_epochs": 3, "max_fail": 1000}})  # fmt: skip
     a = identify_inverse(forward.network, *segments, cfg, profile_seed=11)
     b = identify_inverse(forward.network, *segments, cfg, profile_seed=11)
     np.testing.assert_array_equal(a.train.current_A, b.train.current_A)

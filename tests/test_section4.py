@@ -20,14 +20,13 @@ from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
 from mrcascade.identification.scaling import MinMaxScaler
+from mrcascade.settings import LoopSettings, MotionSettings
 
 LINEAR = SecondOrder(np.sqrt(579900.0), 671.5 / (2 * np.sqrt(579900.0)), 579800 / 579900)
 SINE = {"kind": "sine", "amplitude_N": 2500.0, "frequency_Hz": 5.0}
 COMPOSITE = {"kind": "composite", "offset_N": 1000.0, "amplitude_N": 2000.0, "frequencies_Hz": [0.5, 3.0]}
-SETTINGS = {
-    "network_update": "delay_line", "band_limit": True, "observer_pole_factor": 2.0, "current_range_A": [0.0, 1.0],
-    "percent_base_N": 2500.0, "motion": {"peak_speed_m_s": 0.262, "max_stroke_m": 0.05, "leads_ms": [0.0, 3.0, 6.0]},
-}  # fmt: skip
+LOOP = LoopSettings(band_limit=True, current_range_A=(0.0, 1.0), observer_pole_factor=2.0)
+MOTION = MotionSettings(peak_speed_m_s=0.262, max_stroke_m=0.05, leads_ms=(0.0, 3.0, 6.0))
 
 
 def _law(dt=1e-4):
@@ -116,7 +115,7 @@ def test_motion_choice_reports_the_band_share_of_the_chosen_motion(random_frame,
 
 def test_track_reference_runs_both_controllers_on_one_motion(random_frame, random_net):
     fwd, law = random_net(random_frame(), q=5, seed=3), _law()
-    setup = TrackingSetup(fwd, _inverse_net(), LINEAR, law, 5, SETTINGS)
+    setup = TrackingSetup(fwd, _inverse_net(), LINEAR, law, 5, LOOP, MOTION)
     cases, cand = track_reference(setup, "fig11", SINE, 0.3, 0.1)
     assert [c.controller for c in cases] == ["cascade", "olc_im"]
     assert list(cand["signal"].unique()) == ["fig11"]

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mrcascade.protocol import protocol_excitations, sine_test_id
+from mrcascade.settings import ProtocolSettings, from_mapping
 from mrcascade.signals import Excitation, constant_speed_stroke, random_current_steps, sine_stroke
 
 
@@ -47,7 +48,8 @@ def test_random_current_steps_hold_levels_for_the_drawn_times():
 
 
 def test_protocol_has_every_frequency_current_pair(default_config):
-    exc = protocol_excitations(default_config["protocol"], 1000.0, default_config["seed"])
+    protocol = from_mapping(ProtocolSettings, default_config["protocol"])
+    exc = protocol_excitations(protocol, 1000.0, default_config["seed"])
     sine = default_config["protocol"]["sine"]
     ids = [e.test_id for e in exc]
     assert (

@@ -33,6 +33,7 @@ from scipy.integrate import cumulative_trapezoid
 
 from mrcascade.config import load_config
 from mrcascade.protocol import heating_excitation
+from mrcascade.settings import HeatingSettings, from_mapping
 from mrcascade.signals import Excitation, sine_stroke
 from mrcascade.testbed.params import DriverParams
 from mrcascade.testbed.reference import reference_response
@@ -424,7 +425,7 @@ def test_measurement_noise_is_seeded_and_independent_of_batch(tb, measured_strok
 
 # ---------------------------------------------------------------------- thermal
 def test_heating_programme_raises_temperature_with_closed_energy_balance(tb, cfg):
-    heating = {**cfg["protocol"]["heating"], "duration_s": 20.0}
+    heating = from_mapping(HeatingSettings, {**cfg["protocol"]["heating"], "duration_s": 20.0})
     exc = heating_excitation(heating, RATE_HZ)
     rows = tb.respond([exc]).test("heating")
     th = tb.thermal
@@ -434,7 +435,7 @@ def test_heating_programme_raises_temperature_with_closed_energy_balance(tb, cfg
     # About 6-7 K in 20 s at 1 A (mechanical power 110-140 W, coil 5 W).
     assert T[-1] > T[0] + 1.0, T[-1]
     # Rising cycle by cycle (within a cycle the hysteresis makes F*v briefly negative).
-    t_cycles = np.arange(0.0, t[-1] + 1e-9, 1.0 / heating["frequency_Hz"])
+    t_cycles = np.arange(0.0, t[-1] + 1e-9, 1.0 / heating.frequency_Hz)
     assert np.all(np.diff(np.interp(t_cycles, t, T)) > 0)
     # Energy balance C*(T - T0) = integral of (F*xdot + i^2 R_coil(T) - (T - T_amb)/R_th) dt,
     # the integral by the trapezoidal rule on the samples: to 0.1 % of the heat stored (measured 1e-5).

@@ -17,8 +17,6 @@ from pathlib import Path
 import jsonschema
 import yaml
 
-from .control.rates import model_rate_factor
-
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
 
@@ -72,118 +70,31 @@ def schema_problem(instance, schema_path: str | os.PathLike = SCHEMA_PATH, secti
 
 
 def validate_config(config: dict, schema_path: str | os.PathLike = SCHEMA_PATH) -> dict:
-    """Validate ``config`` against the schema and cross-field rules; return it unchanged.
+    """Validate ``config`` against the schema, then the rules between keys (:mod:`mrcascade.settings.checks`,
+    on the typed :class:`~mrcascade.settings.Settings`); return it unchanged.
 
     Raises
     ------
     ConfigError
         Naming the offending key (dotted path) and what is wrong with it.
     """
+    from .settings import Settings, SettingsError
+
     problem = schema_problem(config, schema_path)
     if problem is not None:
         raise ConfigError(f"config key {problem}")
-    sine = config["protocol"]["sine"]
-    for key, values, decimals in (  # test ids keep this many decimals: mrcascade.protocol.sine_test_id, step_test_id
-        ("protocol.sine.frequencies_Hz", sine["frequencies_Hz"], 2),
-        ("protocol.sine.currents_A", sine["currents_A"], 2),
-        ("protocol.current_steps.speeds_m_s", config["protocol"]["current_steps"]["speeds_m_s"], 3),
-    ):
-        seen = {}
-        for v in values:
-            rounded = f"{v:.{decimals}f}"
-            if rounded in seen:
-                raise ConfigError(
-                    f"config key {key}: {seen[rounded]} and {v} give tests of one id (test ids keep {decimals} "
-                    "decimals)"
-                )
-            seen[rounded] = v
-    if len(sine["frequencies_Hz"]) != len(sine["peak_speeds_m_s"]):
-        raise ConfigError(
-            "config key protocol.sine.peak_speeds_m_s: needs one speed per entry of protocol.sine.frequencies_Hz "
-            f"({len(sine['peak_speeds_m_s'])} given, {len(sine['frequencies_Hz'])} frequencies)"
-        )
-    lo, hi = config["protocol"]["current_steps"]["hold_s"]
-    if lo > hi:
-        raise ConfigError("config key protocol.current_steps.hold_s: the first (shortest hold) exceeds the second")
-    fig_f = config["figures"]["fig02_frequency_Hz"]
-    if not any(abs(fig_f - f) < 1e-12 for f in sine["frequencies_Hz"]):
-        raise ConfigError(f"config key figures.fig02_frequency_Hz: {fig_f} is not one of protocol.sine.frequencies_Hz")
-    missing = [
-        i for i in config["figures"]["fig02_currents_A"] if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])
-    ]
-    if missing:
-        raise ConfigError(f"config key figures.fig02_currents_A: {missing} not in protocol.sine.currents_A")
-    figs = config["figures"]
-    for key in ("fig05_frequency_Hz", "fig06_frequency_Hz"):
-        if not any(abs(figs[key] - f) < 1e-12 for f in sine["frequencies_Hz"]):
-            raise ConfigError(f"config key figures.{key}: {figs[key]} is not one of protocol.sine.frequencies_Hz")
-    for key in ("fig05_currents_A", "fig06_current_A"):
-        wanted = figs[key] if isinstance(figs[key], list) else [figs[key]]
-        missing = [i for i in wanted if not any(abs(i - c) < 1e-12 for c in sine["currents_A"])]
-        if missing:
-            raise ConfigError(f"config key figures.{key}: {missing} not in protocol.sine.currents_A")
-    sine_ids = {f"sine_f{f:.2f}Hz_i{i:.2f}A" for f in sine["frequencies_Hz"] for i in sine["currents_A"]}
-    if figs["fig09_test"] not in sine_ids:  # the ids of mrcascade.protocol.sine_test_id
-        raise ConfigError(
-            f"config key figures.fig09_test: {figs['fig09_test']!r} is not a test of protocol.sine "
-            f"(e.g. {min(sine_ids)!r})"
-        )
-    withheld = config["identification"]["withheld_frequency_Hz"]
-    if not any(abs(withheld - f) < 1e-12 for f in sine["frequencies_Hz"]):
-        raise ConfigError(
-            f"config key identification.withheld_frequency_Hz: {withheld} is not one of protocol.sine.frequencies_Hz"
-        )
-    if len(sine["frequencies_Hz"]) < 2:
-        raise ConfigError(
-            "config key identification.withheld_frequency_Hz: protocol.sine.frequencies_Hz needs a second frequency "
-            "to train on when one is withheld"
-        )
-    peak = config["identification"]["validation"]["peak_speed_m_s"]
-    amp_mm = sine["amplitude_mm"]
-    speeds = [v if amp_mm is None else 2 * math.pi * f * amp_mm * 1e-3
-              for f, v in zip(sine["frequencies_Hz"], sine["peak_speeds_m_s"], strict=True)]  # fmt: skip
-    if not any(abs(peak - v) <= 0.03 * abs(v) for v in speeds):  # the tolerance of hammerstein.peak_speed_tests
-        raise ConfigError(
-            f"config key identification.validation.peak_speed_m_s: {peak} is not the peak speed of a "
-            f"protocol.sine test ({', '.join(f'{v:.4g}' for v in speeds)} m/s)"
-        )
-    sim = config["simulation"]
-    i_lo, i_hi = sim["current_range_A"]
-    if i_lo >= i_hi:
-        raise ConfigError("config key simulation.current_range_A: the first (lowest current) must be below the second")
-    for name, ref in sim["references"].items():
-        if ref["settle_s"] >= ref["duration_s"]:
-            raise ConfigError(f"config key simulation.references.{name}.settle_s: must be below its duration_s")
-    ff = sim["five_frequency"]
-    if ff["settle_cycles"] >= ff["cycles"]:
-        raise ConfigError("config key simulation.five_frequency.settle_cycles: must be below its cycles")
-    seat = config["seat"]
-    roads = seat["roads"]
-    for key in ("table_roads", "fig16_road", "fig17_road"):
-        names = seat[key] if isinstance(seat[key], list) else [seat[key]]
-        unknown = [n for n in names if n not in roads]
-        if unknown:
-            raise ConfigError(f"config key seat.{key}: {unknown} not in seat.roads")
-    if seat["temperature_sweep"]["road"] not in roads:
-        raise ConfigError(
-            f"config key seat.temperature_sweep.road: {seat['temperature_sweep']['road']!r} not in seat.roads"
-        )
-    needed = {"sine": ("frequency_Hz", "amplitude_m"), "iso8608": ("speed_m_s", "gd_n0_m3"),
-              "bumps": ("speed_km_h", "heights_m", "length_m", "spacing_m", "start_m")}  # fmt: skip
-    for name, road in roads.items():
-        missing_keys = [k for k in needed[road["kind"]] if k not in road]
-        if missing_keys:
-            raise ConfigError(f"config key seat.roads.{name}: a {road['kind']} road needs {missing_keys}")
-        if road["settle_s"] >= road["duration_s"]:
-            raise ConfigError(f"config key seat.roads.{name}.settle_s: must be below its duration_s")
-    model_dt = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
     try:
-        model_rate_factor(model_dt, config["control"]["rate_Hz"])
-    except ValueError as err:
-        raise ConfigError(
-            f"config key control.rate_Hz: {err} (model sample time = identification.decimate / testbed.sensors.rate_Hz)"
-        ) from None
+        Settings.from_config(config)
+    except SettingsError as err:
+        raise ConfigError(str(err)) from None
     return config
+
+
+def settings_of(config: dict):
+    """The typed settings of a validated ``config`` (:class:`~mrcascade.settings.Settings`)."""
+    from .settings import Settings
+
+    return Settings.from_config(config)
 
 
 def _numbers(node, path=()):

@@ -16,6 +16,7 @@ import numpy as np
 import pandas as pd
 
 from .data import DamperData
+from .settings import CurrentStepsProtocol, HeatingSettings, ProtocolSettings, SineProtocol
 from .signals import Excitation, current_step_test, sine_stroke
 from .testbed.rig import Testbed
 
@@ -35,42 +36,40 @@ def sine_amplitude_m(frequency_Hz: float, peak_speed_m_s: float, amplitude_mm: f
     return amplitude_mm * 1e-3
 
 
-def sine_excitations(sine_cfg: dict, rate_Hz: float) -> list[Excitation]:
+def sine_excitations(sine_cfg: SineProtocol, rate_Hz: float) -> list[Excitation]:
     """The Table 1 tests: every frequency at every current (``protocol.sine`` config block)."""
     out = []
-    for f, v in zip(sine_cfg["frequencies_Hz"], sine_cfg["peak_speeds_m_s"], strict=True):
-        amp = sine_amplitude_m(f, v, sine_cfg["amplitude_mm"])
-        for i in sine_cfg["currents_A"]:
+    for f, v in zip(sine_cfg.frequencies_Hz, sine_cfg.peak_speeds_m_s, strict=True):
+        amp = sine_amplitude_m(f, v, sine_cfg.amplitude_mm)
+        for i in sine_cfg.currents_A:
             out.append(
-                sine_stroke(
-                    sine_test_id(f, i), f, amp, i, sine_cfg["cycles"], rate_Hz, ramp_cycles=sine_cfg["ramp_cycles"]
-                )
+                sine_stroke(sine_test_id(f, i), f, amp, i, sine_cfg.cycles, rate_Hz, ramp_cycles=sine_cfg.ramp_cycles)
             )
     return out
 
 
-def current_step_excitations(steps_cfg: dict, rate_Hz: float, seed: int) -> list[Excitation]:
+def current_step_excitations(steps_cfg: CurrentStepsProtocol, rate_Hz: float, seed: int) -> list[Excitation]:
     """Random current steps at each constant piston speed (``protocol.current_steps`` block)."""
     out = []
-    for k, v in enumerate(steps_cfg["speeds_m_s"]):
+    for k, v in enumerate(steps_cfg.speeds_m_s):
         rng = np.random.default_rng([seed, 1, k])
         out.append(
             current_step_test(
-                step_test_id(v), v, steps_cfg["amplitude_mm"] * 1e-3, steps_cfg["reversal_s"],
-                steps_cfg["duration_s"], steps_cfg["levels_A"], tuple(steps_cfg["hold_s"]), rate_Hz, rng,
+                step_test_id(v), v, steps_cfg.amplitude_mm * 1e-3, steps_cfg.reversal_s,
+                steps_cfg.duration_s, steps_cfg.levels_A, tuple(steps_cfg.hold_s), rate_Hz, rng,
             )
         )  # fmt: skip
     return out
 
 
-def protocol_excitations(protocol_cfg: dict, rate_Hz: float, seed: int) -> list[Excitation]:
-    return sine_excitations(protocol_cfg["sine"], rate_Hz) + current_step_excitations(
-        protocol_cfg["current_steps"], rate_Hz, seed
+def protocol_excitations(protocol_cfg: ProtocolSettings, rate_Hz: float, seed: int) -> list[Excitation]:
+    return sine_excitations(protocol_cfg.sine, rate_Hz) + current_step_excitations(
+        protocol_cfg.current_steps, rate_Hz, seed
     )
 
 
 def generate_protocol(
-    testbed: Testbed, protocol_cfg: dict, condition: str, seed: int, initial_temperature_C: float
+    testbed: Testbed, protocol_cfg: ProtocolSettings, condition: str, seed: int, initial_temperature_C: float
 ) -> DamperData:
     """Testbed-like data of the whole protocol; every test starts at ``initial_temperature_C`` [degC]."""
     exc = protocol_excitations(protocol_cfg, testbed.sensors.rate_Hz, seed)
@@ -85,25 +84,25 @@ class HeatingResult:
     mean_mechanical_power_W: float
     mean_joule_power_W: float
 
-    def state(self, heating_cfg: dict) -> dict:
+    def state(self, heating_cfg: HeatingSettings) -> dict:
         """JSON-ready summary; its ``final_temperature_C`` [degC] starts the hot protocol."""
         return {
             "initial_temperature_C": self.initial_temperature_C,
             "final_temperature_C": self.final_temperature_C,
             "mean_mechanical_power_W": self.mean_mechanical_power_W,
             "mean_joule_power_W": self.mean_joule_power_W,
-            **{k: heating_cfg[k] for k in ("current_A", "duration_s", "frequency_Hz", "peak_speed_m_s")},
+            **{k: getattr(heating_cfg, k) for k in ("current_A", "duration_s", "frequency_Hz", "peak_speed_m_s")},
         }
 
 
-def heating_excitation(heating_cfg: dict, rate_Hz: float) -> Excitation:
-    f = heating_cfg["frequency_Hz"]
-    amp = heating_cfg["peak_speed_m_s"] / (2 * math.pi * f)
-    cycles = heating_cfg["duration_s"] * f
-    return sine_stroke("heating", f, amp, heating_cfg["current_A"], cycles, rate_Hz, kind="heating")
+def heating_excitation(heating_cfg: HeatingSettings, rate_Hz: float) -> Excitation:
+    f = heating_cfg.frequency_Hz
+    amp = heating_cfg.peak_speed_m_s / (2 * math.pi * f)
+    cycles = heating_cfg.duration_s * f
+    return sine_stroke("heating", f, amp, heating_cfg.current_A, cycles, rate_Hz, kind="heating")
 
 
-def heat_testbed(testbed: Testbed, heating_cfg: dict, seed: int) -> HeatingResult:
+def heat_testbed(testbed: Testbed, heating_cfg: HeatingSettings, seed: int) -> HeatingResult:
     """Run the heating programme from ambient; the temperature follows from the thermal model."""
     exc = heating_excitation(heating_cfg, testbed.sensors.rate_Hz)
     data = testbed.run([exc], "heating", seed, testbed.thermal.ambient_C)

@@ -5,11 +5,13 @@ import csv
 from pathlib import Path
 
 from mrcascade.claims import read_claims_spec, referenced_tables
+from mrcascade.config import settings_of
 from mrcascade.workflow_support import check_inputs
 
 CALIBRATION_FILES, VALIDATION_FILES = check_inputs(
     config, Path(workflow.current_basedir).parent / "schemas" / "config.schema.yaml"
 )
+SETTINGS = settings_of(config)  # typed, checked once; the derived quantities below come from it
 
 CONDITIONS = config["protocol"]["conditions"]
 DATASETS = CONDITIONS + ["heating"]
@@ -117,13 +119,13 @@ MEASURED_FORWARD_SETTINGS = {
     "sample_time_s": config["identification"]["measured"]["sample_time_s"],
 }
 HIDDEN_SIZES = config["identification"]["hidden_study"]["sizes"]
-MODEL_SAMPLE_TIME_S = config["identification"]["decimate"] / config["testbed"]["sensors"]["rate_Hz"]
+MODEL_SAMPLE_TIME_S = SETTINGS.model_sample_time_s
 CONTROL_SETTINGS = subset(config["control"], "gains", "law", "rate_Hz", "lower_levels")
 _SIMULATION_COMMON = ("network_update", "band_limit", "observer_pole_factor", "current_range_A", "percent_base_N",
                       "motion")  # fmt: skip
 SECTION4_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references")
 FIVE_FREQUENCY_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "record_every", "five_frequency")
-RECORDING_SAMPLE_TIME_S = config["simulation"]["record_every"] / config["control"]["rate_Hz"]
+RECORDING_SAMPLE_TIME_S = SETTINGS.simulation_recording_sample_time_s
 with open("resources/paper_comparison.csv", newline="") as _f:
     COMPARED_TABLES = sorted({f"results/tables/{row['table']}" for row in csv.DictReader(_f)})
 CLAIM_TABLES = [f"results/tables/{name}" for name in referenced_tables(read_claims_spec("resources/claims.csv"))]
@@ -132,4 +134,4 @@ SEAT_SWEEP_SETTINGS = subset(
     config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads"))
 )
 SEAT_SIMULATION_SETTINGS = subset(config["simulation"], "band_limit", "current_range_A", "observer_pole_factor")
-SEAT_RECORDING_SAMPLE_TIME_S = config["seat"]["record_every"] / config["control"]["rate_Hz"]
+SEAT_RECORDING_SAMPLE_TIME_S = SETTINGS.seat_recording_sample_time_s

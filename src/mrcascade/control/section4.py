@@ -26,6 +26,7 @@ import pandas as pd
 
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
+from ..settings import FiveFrequencySettings, LoopSettings, MotionSettings, ReferenceSettings
 from .engine import ClosedLoopResponse, simulate_closed_loop
 from .lower import ControllerContext, tracking_controllers
 from .triple_step import TripleStepLaw
@@ -277,8 +278,14 @@ class TrackingSetup:
         The triple-step law at the control rate (``law.dt`` [s]).
     model_rate_factor : int
         Control steps per model sample [-].
-    settings : mapping
-        The ``simulation`` section of the configuration (motion, options, percent base).
+    loop : LoopSettings
+        Band limit, current range [A], observer pole factor of the loop.
+    motion_settings : MotionSettings
+        The piston motion's peak speed [m/s], stroke limit [m] and candidate leads [ms] (ERRATA.md E23).
+    network_update : str
+        ``delay_line`` or ``hold`` (ERRATA.md E22).
+    percent_base_N : float
+        Table 2's percentage base [N] (E24).
     lower_levels : mapping
         Per-controller settings (``control.lower_levels``).
     """
@@ -288,7 +295,10 @@ class TrackingSetup:
     linear: SecondOrder
     law: TripleStepLaw
     model_rate_factor: int
-    settings: Mapping
+    loop: LoopSettings
+    motion_settings: MotionSettings
+    network_update: str = "delay_line"
+    percent_base_N: float = 2500.0
     lower_levels: Mapping = dataclasses.field(default_factory=dict)
 
     @property
@@ -298,18 +308,18 @@ class TrackingSetup:
 
     @property
     def engine_options(self) -> dict:
-        s = self.settings
-        return {"network_update": s["network_update"], "band_limit": bool(s["band_limit"]),
-                "observer_pole_factor": float(s["observer_pole_factor"]),
-                "i_range_A": tuple(float(i) for i in s["current_range_A"])}  # fmt: skip
+        s = self.loop
+        return {"network_update": self.network_update, "band_limit": bool(s.band_limit),
+                "observer_pole_factor": float(s.observer_pole_factor),
+                "i_range_A": tuple(float(i) for i in s.current_range_A)}  # fmt: skip
 
     def motion(self, spec: Mapping, t, settle_s: float) -> tuple[PistonMotion, pd.DataFrame]:
-        m = self.settings["motion"]
+        m = self.motion_settings
         opts = self.engine_options
         return choose_motion(
             spec, t, self.forward_net, self.linear, self.law, self.model_rate_factor,
-            peak_speed_m_s=float(m["peak_speed_m_s"]), leads_s=[1e-3 * float(v) for v in m["leads_ms"]],
-            max_stroke_m=float(m["max_stroke_m"]), settle_s=settle_s, i_range_A=opts["i_range_A"],
+            peak_speed_m_s=float(m.peak_speed_m_s), leads_s=[1e-3 * float(v) for v in m.leads_ms],
+            max_stroke_m=float(m.max_stroke_m), settle_s=settle_s, i_range_A=opts["i_range_A"],
             network_update=opts["network_update"],
         )  # fmt: skip
 
@@ -380,7 +390,7 @@ def track_reference(
 def variant_rows(setup: TrackingSetup, case: TrackingCase, spec: Mapping, noise_N: float, seed: int) -> list[dict]:
     """The cascade on ``case``'s reference and motion with one option changed at a time (:data:`_VARIANTS`)."""
     rows = []
-    base = float(setup.settings["percent_base_N"])
+    base = float(setup.percent_base_N)
     for k, (name, opts) in enumerate(_VARIANTS.items()):
         if name == "default":
             resp = case.response
@@ -423,19 +433,21 @@ class Section4Result:
     series: pd.DataFrame
 
 
-def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: int,
-                 controllers: Sequence[str] | None = None) -> Section4Result:  # fmt: skip
-    """Table 2: each reference of ``setup.settings["references"]`` tracked by each controller on the
+def table2_study(setup: TrackingSetup, references: Mapping[str, ReferenceSettings], ref: pd.DataFrame, noise_N: float,
+                 seed: int, controllers: Sequence[str] | None = None) -> Section4Result:  # fmt: skip
+    """Table 2: each reference of ``references`` (name -> reference) tracked by each controller on the
     Hammerstein model (every registered tracking controller unless ``controllers`` names some), with the
     paper's values (``ref``, :func:`~mrcascade.tables.read_reference_values`) beside the cascade and their
     ratios; the motion candidates and the cascade's variants."""
     from ..tables import reference
 
     controllers = tracking_controllers(PAPER_ORDER) if controllers is None else list(controllers)
-    base = float(setup.settings["percent_base_N"])
+    base = float(setup.percent_base_N)
     rows, candidates, variants, frames = [], [], [], []
-    for signal, spec in setup.settings["references"].items():
-        cases, cand = track_reference(setup, signal, spec, spec["duration_s"], spec["settle_s"], controllers)
+    for signal, reference_settings in references.items():
+        spec = reference_settings.spec()
+        cases, cand = track_reference(setup, signal, spec, reference_settings.duration_s, reference_settings.settle_s,
+                                      controllers)  # fmt: skip
         candidates.append(cand)
         for case in cases:
             row = {"signal": signal, "controller": case.controller, **case.metrics(base)}
@@ -454,19 +466,18 @@ def table2_study(setup: TrackingSetup, ref: pd.DataFrame, noise_N: float, seed: 
                           pd.concat(frames, ignore_index=True))  # fmt: skip
 
 
-def five_frequency_study(setup: TrackingSetup, controllers: Sequence[str] | None = None,
-                         ) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
-    """The sinusoidal reference at each frequency of ``setup.settings["five_frequency"]``, tracked by each
-    controller (every registered tracking controller by default); returns the table and the time series
-    (every ``record_every``-th sample)."""
+def five_frequency_study(setup: TrackingSetup, study: FiveFrequencySettings, record_every: int,
+                         controllers: Sequence[str] | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:  # fmt: skip
+    """The sinusoidal reference at each frequency of ``study``, tracked by each controller (every registered
+    tracking controller by default); returns the table and the time series (every ``record_every``-th
+    sample)."""
     controllers = tracking_controllers(PAPER_ORDER) if controllers is None else list(controllers)
-    study = setup.settings["five_frequency"]
-    base = float(setup.settings["percent_base_N"])
-    keep = int(setup.settings["record_every"])
+    base = float(setup.percent_base_N)
+    keep = int(record_every)
     rows, frames = [], []
-    for f in study["frequencies_Hz"]:
-        spec = {"kind": "sine", "amplitude_N": float(study["amplitude_N"]), "frequency_Hz": float(f)}
-        cases, cand = track_reference(setup, f"sine_{f:g}Hz", spec, study["cycles"] / f, study["settle_cycles"] / f,
+    for f in study.frequencies_Hz:
+        spec = {"kind": "sine", "amplitude_N": float(study.amplitude_N), "frequency_Hz": float(f)}
+        cases, cand = track_reference(setup, f"sine_{f:g}Hz", spec, study.cycles / f, study.settle_cycles / f,
                                       controllers)  # fmt: skip
         chosen = cand[cand["chosen"]].iloc[0]
         for case in cases:

@@ -391,12 +391,12 @@ class TripleStepLaw:
         object.__setattr__(self, "dt", dt)
 
     @classmethod
-    def from_mapping(cls, plant: PlantModel, mapping: Mapping) -> TripleStepLaw:
-        """The law on ``plant`` from config ``control``: ``gains`` (``k0``, ``k1``, ``k2``), ``law``
+    def from_settings(cls, plant: PlantModel, settings) -> TripleStepLaw:
+        """The law on ``plant`` from the typed ``control`` settings
+        (:class:`~mrcascade.settings.ControllerSettings`): ``gains`` (``k0``, ``k1``, ``k2``), ``law``
         (``form``, ``output_gain``) and ``rate_Hz`` [Hz] (``dt = 1 / rate_Hz``)."""
-        return cls(plant=plant, gains=TripleStepGains.from_mapping(mapping["gains"]),
-                   dt=1.0 / float(mapping["rate_Hz"]), form=mapping["law"]["form"],
-                   output_gain=mapping["law"]["output_gain"])  # fmt: skip
+        return cls(plant=plant, gains=TripleStepGains.from_mapping(settings.gains), dt=1.0 / float(settings.rate_Hz),
+                   form=settings.law.form, output_gain=settings.law.output_gain)  # fmt: skip
 
     @property
     def feedback(self) -> FeedbackCoefficients:

@@ -23,6 +23,7 @@ import pandas as pd
 
 from ..data import DamperData, decimation_factor
 from ..metrics import mse, nrmse
+from ..settings import ForwardTraining, SplitSettings
 from .bpnet import BPNetwork
 from .features import FORWARD_INPUTS, PARTS, Split, contiguous_split, forward_features, free_run
 from .free_run_training import Trajectories, train_free_run
@@ -97,29 +98,29 @@ def with_feedback_input(static: BPNetwork, X: np.ndarray) -> BPNetwork:
                      static.output_name)  # fmt: skip
 
 
-def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
-    """Train the forward networks on ``data`` (``identification`` config block, see the class docstring).
+def identify_forward(data: DamperData, cfg: ForwardTraining) -> ForwardIdentification:
+    """Train the forward networks on ``data`` (see the class docstring) with the settings ``cfg``.
 
     The free-run Levenberg-Marquardt starts from the network named by ``forward.free_run_start``:
     ``"static"`` (the 3-input network with a zero previous-force weight, whose free run is its
     one-step output, ERRATA.md E15) or ``"one_step"`` (the paper's one-step network, which drifts in
     free run and leads the refinement to a worse minimum).
     """
-    md = model_data(data, cfg["decimate"], cfg.get("training_kinds", ("sine",)))
-    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
+    md = model_data(data, cfg.decimate, cfg.training_kinds)
+    split = contiguous_split(md, cfg.train_fraction, cfg.split_blocks, cfg.validation_fraction)
     if not split.validation.any():
         raise ValueError("identification.validation_fraction leaves no validation rows to early-stop the training on")
     y = md.frame["force_N"].to_numpy()
-    fwd = cfg["forward"]
-    start_name = fwd.get("free_run_start", "static")
+    fwd = cfg.forward
+    start_name = fwd.free_run_start
     if start_name not in FREE_RUN_STARTS:
         raise ValueError(f"identification.forward.free_run_start: {start_name!r} is not one of {FREE_RUN_STARTS}")
     results = {}
     for name, feedback in (("one_step", True), ("static", False)):
         X = forward_features(md.frame, feedback=feedback)
         results[name] = train_lm(
-            X[split.train], y[split.train], n_hidden=fwd["n_hidden"], seed=fwd["seed"],
-            settings=LMSettings.from_mapping(fwd["one_step"]), X_val=X[split.validation], y_val=y[split.validation],
+            X[split.train], y[split.train], n_hidden=fwd.n_hidden, seed=fwd.seed,
+            settings=LMSettings.from_mapping(fwd.one_step), X_val=X[split.validation], y_val=y[split.validation],
             input_names=FORWARD_INPUTS if feedback else FORWARD_INPUTS[:3], output_name="force_N",
         )  # fmt: skip
     if start_name == "static":
@@ -127,7 +128,7 @@ def identify_forward(data: DamperData, cfg: dict) -> ForwardIdentification:
     else:
         start = results["one_step"].network
     train_traj = Trajectories.from_frame(split.segments(md, "train"))
-    refined = train_free_run(start, train_traj, LMSettings.from_mapping(fwd["free_run"]))
+    refined = train_free_run(start, train_traj, LMSettings.from_mapping(fwd.free_run))
     return ForwardIdentification(md, split, results["one_step"], results["static"], refined, start_name)
 
 
@@ -176,7 +177,7 @@ WITHHELD_PART = "test_withheld_frequency"
 
 
 def withheld_frequency_errors(
-    ident: ForwardIdentification, withheld: DamperData, frequency_Hz: float, cfg: dict
+    ident: ForwardIdentification, withheld: DamperData, frequency_Hz: float, cfg: SplitSettings
 ) -> pd.DataFrame:  # fmt: skip
     """Errors of a network trained without the tests at ``frequency_Hz``: on its own training, validation
     and test segments (in distribution) and, as part ``test_withheld_frequency``, on the test segments of
@@ -191,7 +192,7 @@ def withheld_frequency_errors(
     errors = forward_errors(ident)
     errors = errors[errors["network"] == "free-run trained"].assign(network=label)
     net = ident.network
-    split = contiguous_split(withheld, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
+    split = contiguous_split(withheld, cfg.train_fraction, cfg.split_blocks, cfg.validation_fraction)
     seg = split.segments(withheld, "test")
     y = seg["force_N"].to_numpy()
     one_step = net.predict(forward_features(withheld.frame)[split.test])

@@ -13,7 +13,7 @@ See ``docs/inverse_network.md`` for the equations and the choice of training dat
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +22,7 @@ from numba import njit
 
 from ..control.kernels import network4
 from ..metrics import max_abs_error, nrmse, rms
+from ..settings import InverseNetwork
 from .bpnet import BPNetwork
 from .features import free_run, previous
 from .free_run_training import Trajectories, train_free_run
@@ -319,7 +320,7 @@ def identify_inverse(
     train_frame: pd.DataFrame,
     validation_frame: pd.DataFrame,
     test_frame: pd.DataFrame,
-    cfg: Mapping,
+    cfg: InverseNetwork,
     *,
     profile_seed: int,
 ) -> InverseIdentification:
@@ -332,7 +333,7 @@ def identify_inverse(
     train_frame, validation_frame, test_frame : pandas.DataFrame
         Training, validation and test segments whose motion is used (columns as for
         :func:`inverse_dataset`).
-    cfg : mapping
+    cfg : InverseNetwork
         ``n_hidden`` (hidden neurons), ``seed`` (initial weights), ``levels_A`` (current range [A]),
         ``hold_s`` (hold-time range [s]), ``one_step`` and ``free_run`` (:meth:`LMSettings.from_mapping`).
     profile_seed : int
@@ -350,17 +351,17 @@ def identify_inverse(
     the training data; the test data are only scored.  The free-run training feeds back the unclipped output;
     :func:`inverse_free_run` and :func:`.inverse_tracking.track_force` clip it to ``levels_A``.
     """
-    levels = checked_range(cfg["levels_A"], "levels_A")
-    hold = checked_range(cfg["hold_s"], "hold_s")
+    levels = checked_range(cfg.levels_A, "levels_A")
+    hold = checked_range(cfg.hold_s, "hold_s")
     train = inverse_dataset(forward_net, train_frame, levels, hold, seed=(int(profile_seed), 0))
     validation = inverse_dataset(forward_net, validation_frame, levels, hold, seed=(int(profile_seed), 2))
     test = inverse_dataset(forward_net, test_frame, levels, hold, seed=(int(profile_seed), 1))
     one = train_lm(
-        train.features(), train.current_A, n_hidden=int(cfg["n_hidden"]), seed=int(cfg["seed"]),
-        settings=LMSettings.from_mapping(cfg["one_step"]), X_val=validation.features(), y_val=validation.current_A,
+        train.features(), train.current_A, n_hidden=int(cfg.n_hidden), seed=int(cfg.seed),
+        settings=LMSettings.from_mapping(cfg.one_step), X_val=validation.features(), y_val=validation.current_A,
         input_names=INVERSE_INPUTS, output_name=INVERSE_OUTPUT,
     )  # fmt: skip
-    refined = train_free_run(one.network, train.trajectories(), LMSettings.from_mapping(cfg["free_run"]))
+    refined = train_free_run(one.network, train.trajectories(), LMSettings.from_mapping(cfg.free_run))
     return InverseIdentification(train, validation, test, one, refined, levels)
 
 

@@ -24,6 +24,7 @@ from ..control.triple_step import PlantModel, TripleStepLaw
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from ..roads import RoadProfile, bump_road, iso8608_road, sinusoidal_road
+from ..settings import ControllerSettings, LoopSettings, RoadSettings, SeatRigSettings
 from ..testbed.rig import Testbed
 from .rig import RigResponse, SeatRig, simulate_rig
 from .vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
@@ -44,29 +45,28 @@ __all__ = [
 CONDITIONS: tuple[str, ...] = ("room", "hot")
 
 
-def build_roads(cfg: Mapping, rate_Hz: float, seed: int) -> dict[str, RoadProfile]:
-    """The roads of ``seat.roads`` (config) sampled at ``rate_Hz``: name -> profile.
+def build_roads(roads: Mapping[str, RoadSettings], rate_Hz: float, seed: int) -> dict[str, RoadProfile]:
+    """The roads (``seat.roads``: name -> :class:`~mrcascade.settings.RoadSettings`) sampled at ``rate_Hz``.
 
     Kinds: ``sine`` (``frequency_Hz``, ``amplitude_m``, ``ramp_s``), ``iso8608`` (``speed_m_s``,
     ``gd_n0_m3``; seeded from ``seed`` and the road's name), ``bumps`` (``speed_km_h``, ``heights_m``,
     ``length_m``, ``spacing_m``, ``start_m``); each with ``duration_s``.
     """
-    roads = {}
-    for name, r in cfg.items():
-        kind, dur = r["kind"], float(r["duration_s"])
-        if kind == "sine":
-            road = sinusoidal_road(dur, rate_Hz, frequency_Hz=r["frequency_Hz"], amplitude_m=r["amplitude_m"],
-                                   ramp_s=r.get("ramp_s", 0.0))  # fmt: skip
-        elif kind == "iso8608":
-            road = iso8608_road(dur, rate_Hz, speed_m_s=r["speed_m_s"], gd_n0_m3=r["gd_n0_m3"],
+    out = {}
+    for name, r in roads.items():
+        if r.kind == "sine":
+            road = sinusoidal_road(r.duration_s, rate_Hz, frequency_Hz=r.frequency_Hz, amplitude_m=r.amplitude_m,
+                                   ramp_s=r.ramp_s)  # fmt: skip
+        elif r.kind == "iso8608":
+            road = iso8608_road(r.duration_s, rate_Hz, speed_m_s=r.speed_m_s, gd_n0_m3=r.gd_n0_m3,
                                 seed=int(zlib.crc32(f"{seed}/{name}".encode())))  # fmt: skip
-        elif kind == "bumps":
-            road = bump_road(dur, rate_Hz, speed_m_s=r["speed_km_h"] / 3.6, heights_m=tuple(r["heights_m"]),
-                             length_m=r["length_m"], spacing_m=r["spacing_m"], start_m=r["start_m"])  # fmt: skip
+        elif r.kind == "bumps":
+            road = bump_road(r.duration_s, rate_Hz, speed_m_s=r.speed_km_h / 3.6, heights_m=tuple(r.heights_m),
+                             length_m=r.length_m, spacing_m=r.spacing_m, start_m=r.start_m)  # fmt: skip
         else:
-            raise ValueError(f"seat.roads.{name}.kind: unknown road kind {kind!r}")
-        roads[name] = road
-    return roads
+            raise ValueError(f"seat.roads.{name}.kind: unknown road kind {r.kind!r}")
+        out[name] = road
+    return out
 
 
 @dataclass(frozen=True)
@@ -82,25 +82,25 @@ class RigSetup:
     rig: SeatRig
     vehicle: QuarterVehicle | None
     model_rate_factor: int
-    settings: Mapping  # the seat section of the config
-    simulation: Mapping  # the simulation section (band limit, current range, observer)
+    settings: SeatRigSettings  # the rig, its base motion and upper level, the demand's shaping
+    loop: LoopSettings  # band limit, current range, observer
     lower_levels: Mapping = dataclasses.field(default_factory=dict)  # per-controller settings (control.lower_levels)
 
     @classmethod
-    def build(cls, testbed, forward_net, inverse_net, linear, control_cfg, seat_cfg, sim_cfg, model_sample_time_s):
-        law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), control_cfg)
-        dt = law.dt
-        rig = SeatRig.from_mapping(seat_cfg["rig"])
-        smc_cfg = seat_cfg["smc"]
+    def build(cls, testbed, forward_net, inverse_net, linear, control: ControllerSettings, seat: SeatRigSettings,
+              loop: LoopSettings, model_sample_time_s: float) -> RigSetup:  # fmt: skip
+        """The experiments' setup from the typed settings of the lower level, the rig and the loop."""
+        law = TripleStepLaw.from_settings(PlantModel.from_second_order(linear), control)
+        rig = SeatRig.from_mapping(seat.rig)
         smc = BarrierSMC(
             model=SeatModel(rig.mass_kg, rig.stiffness_N_m, rig.parasitic_damping_Ns_m),
-            gains=BarrierSMCGains.from_mapping(smc_cfg["gains"]), dt=dt, f_max=float(smc_cfg["f_max_N"]),
-            surface=smc_cfg["surface"], switching=smc_cfg["switching"],
+            gains=BarrierSMCGains.from_mapping(seat.smc.gains), dt=law.dt, f_max=float(seat.smc.f_max_N),
+            surface=seat.smc.surface, switching=seat.smc.switching,
         )  # fmt: skip
-        vehicle = QuarterVehicle.from_mapping(seat_cfg["vehicle"]) if seat_cfg["base_motion"] == "vehicle" else None
-        factor = model_rate_factor(model_sample_time_s, control_cfg["rate_Hz"])
-        return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat_cfg, sim_cfg,
-                   control_cfg.get("lower_levels", {}))  # fmt: skip
+        vehicle = QuarterVehicle.from_mapping(seat.vehicle) if seat.base_motion == "vehicle" else None
+        factor = model_rate_factor(model_sample_time_s, control.rate_Hz)
+        return cls(testbed, forward_net, inverse_net, linear, law, smc, rig, vehicle, factor, seat, loop,
+                   control.lower_levels)  # fmt: skip
 
     def base_motion(self, road: RoadProfile) -> BaseMotion:
         return cab_floor_motion(self.vehicle, road.time_s, road.elevation_m)
@@ -111,18 +111,16 @@ class RigSetup:
         sensors = self.testbed.sensors
         rng = np.random.default_rng([seed, 5, registered().index(lower)])
         noise = sensors.force_noise_N * rng.standard_normal((len(bases), n))
-        sim = self.simulation
-        i_range = tuple(float(i) for i in sim["current_range_A"])
-        context = ControllerContext(self.law, i_range, float(self.settings["passive_current_A"]), self.lower_levels)
+        loop, seat = self.loop, self.settings
+        i_range = tuple(float(i) for i in loop.current_range_A)
+        context = ControllerContext(self.law, i_range, float(seat.passive_current_A), self.lower_levels)
         return simulate_rig(
             self.testbed, self.rig, self.smc, self.law, self.forward_net, self.inverse_net, self.model_rate_factor,
             bases, lower=lower, initial_temperature_C=temperature_C,
-            passive_current_A=float(self.settings["passive_current_A"]),
-            i_range_A=i_range, band_limit=bool(sim["band_limit"]),
-            reference_filter_Hz=float(self.settings["reference_filter_Hz"]),
-            observer_pole_factor=float(sim["observer_pole_factor"]), force_noise_N=noise,
-            force_offset_N=float(sensors.force_offset_N), project_desired=bool(self.settings["project_desired"]),
-            desired_lag_s=float(self.settings["desired_lag_s"]), context=context,
+            passive_current_A=float(seat.passive_current_A), i_range_A=i_range, band_limit=bool(loop.band_limit),
+            reference_filter_Hz=float(seat.reference_filter_Hz), observer_pole_factor=float(loop.observer_pole_factor),
+            force_noise_N=noise, force_offset_N=float(sensors.force_offset_N),
+            project_desired=bool(seat.project_desired), desired_lag_s=float(seat.desired_lag_s), context=context,
         )  # fmt: skip
 
 

@@ -42,6 +42,7 @@ from ..identification.linear_block import (
 from ..identification.linear_block import identify_linear_block as identify_block
 from ..identification.network_io import data_fingerprint
 from ..recording import present_views, write_recording
+from ..settings import ForwardTraining, InverseNetwork, LinearBlockSettings, SplitSettings, from_mapping, pick
 from ..tables import read_reference_values, reference, write_table
 from ..testbed.calibration import measured_validation
 from ..testbed.rig import Testbed
@@ -63,7 +64,7 @@ def train_forward_model(input, output, params) -> None:
     """Train the forward networks (one-step, 3-input, free-run LM) on ``input.data``; write the model used
     downstream, its errors (joined into ``forward_model.csv`` by :func:`forward_model_table`), the per-test
     table and predictions, and the 3-input network's (Fig. 6(a)) errors and predictions."""
-    cfg = params.identification
+    cfg = from_mapping(ForwardTraining, params.identification, "identification")
     ident = identify_forward(read_parquet(input.data), cfg)
     for label, r in (("one-step", ident.one_step), ("3-input", ident.static), ("free-run", ident.free_run)):
         log.info("%s LM: %d epochs, %.1f s, stop: %s, train %.3g, val %s",
@@ -81,13 +82,13 @@ def train_forward_model(input, output, params) -> None:
 def train_forward_withheld(input, output, params) -> None:
     """Train as :func:`train_forward_model` does without the tests at ``params.frequency_Hz``; write the
     downstream network's errors in and out of distribution."""
-    cfg, f = params.identification, params.frequency_Hz
+    cfg, f = from_mapping(ForwardTraining, params.identification, "identification"), params.frequency_Hz
     kept, withheld = split_frequency(read_parquet(input.data), f)
     ident = identify_forward(kept, cfg)
     log.info("trained without %g Hz on %d tests, free-run LM %d epochs, %.1f s", f, len(ident.data.test_ids),
              ident.free_run.epochs, ident.free_run.wall_time_s)  # fmt: skip
-    held = model_data(withheld, cfg["decimate"], cfg.get("training_kinds", ("sine",)))
-    write_table(withheld_frequency_errors(ident, held, f, cfg), output[0])
+    held = model_data(withheld, cfg.decimate, cfg.training_kinds)
+    write_table(withheld_frequency_errors(ident, held, f, cfg.split), output[0])
 
 
 def forward_model_table(input, output, params) -> None:
@@ -100,8 +101,9 @@ def forward_model_table(input, output, params) -> None:
 def train_measured_forward(input, output, params) -> None:
     """Train the forward network on the measured damper files (``input.files``) with the same code as on the
     testbed, every file brought to the sample time ``params.identification["sample_time_s"]`` first."""
-    cfg = {**params.identification, "decimate": 1}
-    data = at_sample_time(read_measured_files(list(input.files)), cfg["sample_time_s"])
+    sample_time_s = float(params.identification["sample_time_s"])
+    cfg = pick(ForwardTraining, {**params.identification, "decimate": 1}, "identification")
+    data = at_sample_time(read_measured_files(list(input.files)), sample_time_s)
     ident = identify_forward(data, cfg)
     ident.free_run.save(output.model, data_fingerprint(ident.data.frame, ident.data.source))
     write_table(forward_errors(ident), output.errors)
@@ -124,18 +126,18 @@ def validate_measured(input, output, params) -> None:
 def identify_linear_block(input, output, params) -> None:
     """Identify G(s) from the current-step tests of ``input.data``; write it and the comparison and
     order-trial tables."""
-    cfg = params.linear_block
+    cfg = from_mapping(LinearBlockSettings, params.linear_block, "identification.linear_block")
     frame = read_parquet(input.data).frame
     steps = frame[frame["kind"] == "current_steps"]
     if steps.empty:
         raise ValueError(f"{input.data}: no current-step tests to identify the linear block on")
-    ident = identify_block(steps, QuasiStaticSettings.from_mapping(cfg), tuple(cfg["orders"]))
+    ident = identify_block(steps, QuasiStaticSettings.from_mapping(cfg.quasi_static), cfg.orders)
     truth = Testbed.load(input.testbed).force_dynamics
     log.info("linear block: %s from %d legs; static-map RMS %s; the trial prefers order %d", ident.model,
              len(ident.records.records), ident.records.map_rms_N, ident.preferred_order)  # fmt: skip
     save_linear_block(ident.model, output.model, {
         "identified_from": str(input.data), "legs": len(ident.records.records),
-        "static_map_rms_N": ident.records.map_rms_N, "settings": dict(cfg),
+        "static_map_rms_N": ident.records.map_rms_N, "settings": params.linear_block,
         "arx_order_2": {"a": ident.arx.a.tolist(), "b": ident.arx.b.tolist(), "dt_s": ident.arx.dt},
     })  # fmt: skip
     write_table(linear_block_table(ident, truth, read_reference_values(input.reference)), output.csv)
@@ -164,9 +166,12 @@ def hidden_layer_trial(input, output, params) -> None:
     """Train the forward network with ``params.n_hidden`` neurons (the paper's trial of q) at the model rate
     DAQ / ``params.decimate``; write its errors."""
     cfg, n_hidden, decimate = params.identification, int(params.n_hidden), int(params.decimate)
-    trial_cfg = {**cfg, "decimate": decimate,
-                 "forward": {**cfg["forward"], "n_hidden": n_hidden, "free_run": params.free_run}}  # fmt: skip
-    ident = identify_forward(read_parquet(input.data), trial_cfg)
+    trial = {
+        **cfg,
+        "decimate": decimate,
+        "forward": {**cfg["forward"], "n_hidden": n_hidden, "free_run": params.free_run},
+    }
+    ident = identify_forward(read_parquet(input.data), from_mapping(ForwardTraining, trial, "identification"))
     errors = forward_errors(ident)
     errors.insert(0, "n_hidden", n_hidden)
     errors["model_rate_Hz"] = 1000.0 / decimate
@@ -187,12 +192,13 @@ def train_inverse_model(input, output, params) -> None:
     """Train the inverse network on the forward network (Section 3.1) and track a desired force with the two
     in series (Fig. 9); write the model, the current-error and force-tracking tables and the time series."""
     cfg = params.identification
-    inv_cfg = cfg["inverse"]
-    md = model_data(read_parquet(input.data), cfg["decimate"])
-    split = contiguous_split(md, cfg["train_fraction"], cfg["split_blocks"], cfg["validation_fraction"])
+    inv = from_mapping(InverseNetwork, cfg["inverse"], "identification.inverse")
+    s = pick(SplitSettings, cfg, "identification")
+    md = model_data(read_parquet(input.data), int(cfg["decimate"]))
+    split = contiguous_split(md, s.train_fraction, s.split_blocks, s.validation_fraction)
     forward = forward_network(input.forward)
-    ident = identify_inverse(forward, *(split.segments(md, part) for part in ("train", "validation", "test")),
-                             inv_cfg, profile_seed=inv_cfg["profile_seed"])  # fmt: skip
+    ident = identify_inverse(forward, *(split.segments(md, part) for part in ("train", "validation", "test")), inv,
+                             profile_seed=inv.profile_seed)  # fmt: skip
     for label, r in (("one-step", ident.one_step), ("free-run", ident.free_run)):
         log.info("inverse %s LM: %d epochs, %.1f s, stop: %s", label, r.epochs, r.wall_time_s, r.stop_reason)
     ident.free_run.save(output.model, data_fingerprint(ident.train.frame(), f"{input.data} through {input.forward}"))

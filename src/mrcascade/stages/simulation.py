@@ -15,6 +15,17 @@ from ..control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from ..data import atomic_write
 from ..identification.hammerstein import load_linear_block
 from ..recording import present_views, write_recording
+from ..settings import (
+    ControllerSettings,
+    FiveFrequencySettings,
+    LawSettings,
+    LoopSettings,
+    MotionSettings,
+    RateStudySettings,
+    ReferenceSettings,
+    from_mapping,
+    pick,
+)
 from ..tables import read_reference_values, write_table
 from .identification import forward_network, inverse_network
 
@@ -27,11 +38,12 @@ def controller_analysis(input, output, params) -> None:
     plant = PlantModel.from_second_order(load_linear_block(input.linear))
     gains = TripleStepGains.from_mapping(params.gains)
     write_table(pole_table(plant, gains), output.poles)
-    study, law = params.rate_study, params.law
+    study = from_mapping(RateStudySettings, params.rate_study, "control.rate_study")
+    law = from_mapping(LawSettings, params.law, "control.law")
     rate = rate_table(
-        plant, gains, study["rates_Hz"], amplitude_N=study["reference_amplitude_N"],
-        frequency_Hz=study["reference_frequency_Hz"], duration_s=study["duration_s"], settle_s=study["settle_s"],
-        form=law["form"], output_gain=law["output_gain"],
+        plant, gains, list(study.rates_Hz), amplitude_N=study.reference_amplitude_N,
+        frequency_Hz=study.reference_frequency_Hz, duration_s=study.duration_s, settle_s=study.settle_s,
+        form=law.form, output_gain=law.output_gain,
     )  # fmt: skip
     log.info("rate study:\n%s", rate.to_string())
     write_table(rate, output.rate)
@@ -39,20 +51,27 @@ def controller_analysis(input, output, params) -> None:
 
 def tracking_setup(input, params) -> TrackingSetup:
     """The networks, the linear block and the law of ``input`` and ``params`` (``control``,
-    ``simulation``, ``model_sample_time_s``)."""
+    ``simulation``, ``model_sample_time_s``), with the typed settings built from the params."""
+    control = from_mapping(ControllerSettings, params.control, "control")
+    sim = params.simulation
     linear = load_linear_block(input.linear)
-    law = TripleStepLaw.from_mapping(PlantModel.from_second_order(linear), params.control)
-    factor = model_rate_factor(params.model_sample_time_s, params.control["rate_Hz"])
-    return TrackingSetup(forward_network(input.forward), inverse_network(input.inverse), linear, law, factor,
-                         params.simulation, params.control.get("lower_levels", {}))  # fmt: skip
+    law = TripleStepLaw.from_settings(PlantModel.from_second_order(linear), control)
+    factor = model_rate_factor(params.model_sample_time_s, control.rate_Hz)
+    return TrackingSetup(
+        forward_network(input.forward), inverse_network(input.inverse), linear, law, factor,
+        pick(LoopSettings, sim, "simulation"), from_mapping(MotionSettings, sim["motion"], "simulation.motion"),
+        sim["network_update"], float(sim["percent_base_N"]), control.lower_levels,
+    )  # fmt: skip
 
 
 def section4_simulation(input, output, params) -> None:
     """Table 2: the paper's two references tracked on the Hammerstein model, with the piston motion chosen
     per reference, the cascade's variants and every time series."""
     setup = tracking_setup(input, params)
-    result = table2_study(setup, read_reference_values(input.reference), float(params.simulation["noise_N"]),
-                          params.seed)  # fmt: skip
+    references = {name: from_mapping(ReferenceSettings, spec, f"simulation.references.{name}")
+                  for name, spec in params.simulation["references"].items()}  # fmt: skip
+    result = table2_study(setup, references, read_reference_values(input.reference),
+                          float(params.simulation["noise_N"]), params.seed)  # fmt: skip
     log.info("Table 2:\n%s", result.table2.to_string())
     write_table(result.table2, output.table2)
     write_table(result.motion, output.motion)
@@ -63,7 +82,8 @@ def section4_simulation(input, output, params) -> None:
 
 def five_frequency(input, output, params) -> None:
     """The sinusoidal reference at several frequencies, on the Hammerstein model."""
-    table, series = five_frequency_study(tracking_setup(input, params))
+    study = from_mapping(FiveFrequencySettings, params.simulation["five_frequency"], "simulation.five_frequency")
+    table, series = five_frequency_study(tracking_setup(input, params), study, int(params.simulation["record_every"]))
     log.info("five-frequency study:\n%s", table.to_string())
     write_table(table, output.table)
     with atomic_write(output.series) as tmp:

@@ -9,6 +9,7 @@ from pathlib import Path
 from ..data import atomic_write, read_measured_files, read_parquet, write_parquet
 from ..protocol import generate_protocol, heat_testbed, table1
 from ..recording import write_recording
+from ..settings import CharacteristicsSettings, HeatingSettings, ProtocolSettings, TestbedSettings, from_mapping
 from ..tables import read_reference_values, write_table
 from ..testbed import params as testbed_params
 from ..testbed.calibration import CalibrationSettings, calibrate
@@ -27,7 +28,7 @@ def calibrate_testbed(input, output, params) -> None:
     """Fit the testbed's damper to the measured files (``input``: the files); write the testbed
     (``output.testbed``), the per-file table (``output.table``) and the fit's series (``output.fit``)."""
     data = read_measured_files(list(input))
-    base = Testbed.from_config(params.testbed)
+    base = Testbed.from_settings(from_mapping(TestbedSettings, params.testbed, "testbed"))
     settings = CalibrationSettings.from_mapping(params.calibration)
     log.info("calibrating %s on %d files", settings.parameters, len(data.test_ids))
     result = calibrate(base, data, settings)
@@ -49,8 +50,9 @@ def calibrate_testbed(input, output, params) -> None:
 def heat(input, output, params) -> None:
     """Run the heating programme; write its data (``output.data``) and the hot state (``output.state``)."""
     testbed = Testbed.load(input.testbed)
-    result = heat_testbed(testbed, params.heating, params.seed)
-    state = result.state(params.heating)
+    heating = from_mapping(HeatingSettings, params.heating, "protocol.heating")
+    result = heat_testbed(testbed, heating, params.seed)
+    state = result.state(heating)
     log.info("heating: %s", state)
     write_parquet(result.data, output.data)
     write_json(state, output.state)
@@ -66,7 +68,8 @@ def generate(input, output, params) -> None:
         T0 = json.loads(Path(hot_state).read_text())["final_temperature_C"]
     else:
         T0 = testbed.thermal.ambient_C
-    data = generate_protocol(testbed, params.protocol, params.condition, params.seed, T0)
+    protocol = from_mapping(ProtocolSettings, params.protocol, "protocol")
+    data = generate_protocol(testbed, protocol, params.condition, params.seed, T0)
     log.info("%s: %d tests, %d samples, start temperature %.2f degC", params.condition, len(data.test_ids),
              len(data.frame), T0)  # fmt: skip
     write_parquet(data, output[0])
@@ -88,6 +91,8 @@ def characteristics(input, output, params) -> None:
     """The calibrated testbed at the paper's operating point."""
     testbed = Testbed.load(input.testbed)
     heating = json.loads(Path(input.hot_state).read_text())
-    table = testbed_characteristics(testbed, heating, read_parquet(input.room), params.characteristics,
-                                    read_reference_values(input.reference))  # fmt: skip
+    cfg = from_mapping(CharacteristicsSettings, params.characteristics, "characteristics")
+    table = testbed_characteristics(
+        testbed, heating, read_parquet(input.room), cfg, read_reference_values(input.reference)
+    )
     write_table(table, output.csv)

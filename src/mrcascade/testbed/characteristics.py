@@ -9,6 +9,7 @@ import pandas as pd
 
 from ..data import DamperData
 from ..protocol import sine_amplitude_m
+from ..settings import CharacteristicsSettings
 from ..signals import sine_stroke
 from ..tables import reference
 from .rig import Testbed
@@ -16,10 +17,10 @@ from .rig import Testbed
 __all__ = ["testbed_characteristics"]
 
 
-def _last_cycle_peaks(testbed: Testbed, cfg: dict, temperature_C: float) -> tuple[float, float]:
-    f = cfg["frequency_Hz"]
-    amp = sine_amplitude_m(f, cfg["peak_speed_m_s"], None)
-    exc = sine_stroke("characteristic", f, amp, cfg["current_A"], cfg["cycles"], testbed.sensors.rate_Hz)
+def _last_cycle_peaks(testbed: Testbed, cfg: CharacteristicsSettings, temperature_C: float) -> tuple[float, float]:
+    f = cfg.frequency_Hz
+    amp = sine_amplitude_m(f, cfg.peak_speed_m_s, None)
+    exc = sine_stroke("characteristic", f, amp, cfg.current_A, cfg.cycles, testbed.sensors.rate_Hz)
     frame = testbed.respond([exc], temperature_C).frame
     last = frame[frame["time_s"] >= frame["time_s"].iloc[-1] - 1.0 / f]
     force = last["force_true_N"].to_numpy()
@@ -27,7 +28,7 @@ def _last_cycle_peaks(testbed: Testbed, cfg: dict, temperature_C: float) -> tupl
 
 
 def testbed_characteristics(
-    testbed: Testbed, heating: dict, room: DamperData, cfg: dict, ref: pd.DataFrame
+    testbed: Testbed, heating: dict, room: DamperData, cfg: CharacteristicsSettings, ref: pd.DataFrame
 ) -> pd.DataFrame:
     """Operating-point figures of the calibrated testbed beside the paper and the literature.
 
@@ -35,10 +36,10 @@ def testbed_characteristics(
     Peak forces are noise-free, over the last stroke cycle, each test starting at
     the stated temperature; force drops are relative falls of the positive peak.
     """
-    f, v, i = cfg["frequency_Hz"], cfg["peak_speed_m_s"], cfg["current_A"]
+    f, v, i = cfg.frequency_Hz, cfg.peak_speed_m_s, cfg.current_A
     T_room = testbed.thermal.ambient_C
     T_hot = float(heating["final_temperature_C"])
-    T_ref = float(cfg["hot_reference_C"])
+    T_ref = float(cfg.hot_reference_C)
     room_pos, room_neg = _last_cycle_peaks(testbed, cfg, T_room)
     hot_pos, _ = _last_cycle_peaks(testbed, cfg, T_hot)
     ref_pos, _ = _last_cycle_peaks(testbed, cfg, T_ref)

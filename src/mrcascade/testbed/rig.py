@@ -80,6 +80,12 @@ class Testbed:
             IntegrationParams.from_mapping(testbed_cfg["integration"]),
         )
 
+    @classmethod
+    def from_settings(cls, settings) -> Testbed:
+        """Build from the typed ``testbed`` section (:class:`~mrcascade.settings.TestbedSettings`)."""
+        return cls(settings.damper, settings.driver, settings.force_dynamics, settings.thermal, settings.sensors,
+                   settings.integration)  # fmt: skip
+
     def replace(self, **changes) -> Testbed:
         """A copy with whole blocks replaced, e.g. ``replace(damper=new_params)``."""
         return dataclasses.replace(self, **changes)
