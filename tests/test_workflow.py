@@ -21,6 +21,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from mrcascade.control.lower import registered, tracking_controllers
 from mrcascade.data import read_parquet
 from mrcascade.recording import read_recording
 
@@ -295,9 +296,9 @@ def test_tables_have_the_promised_columns(run):
     assert set(held["network"]) == {"free-run trained, 1.66 Hz withheld"} and len(held) == 2
     assert set(pd.read_csv(run / "results/tables/inverse_model.csv")["part"]) == {"train", "validation", "test"}
     t2 = pd.read_csv(run / "results/tables/table2.csv")
-    assert list(zip(t2["signal"], t2["controller"], strict=True)) == [
-        ("fig11", "cascade"), ("fig11", "olc_im"), ("fig12", "cascade"), ("fig12", "olc_im"),
-    ]  # fmt: skip
+    controllers = tracking_controllers(("cascade", "olc_im"))  # the paper's two, then the registered baselines
+    assert list(zip(t2["signal"], t2["controller"], strict=True)) == [(s, c) for s in ("fig11", "fig12")
+                                                                      for c in controllers]  # fmt: skip
     cas = t2[t2["controller"] == "cascade"]
     np.testing.assert_allclose(cas["paper_max_error_kN"], [0.0725, 0.0536])
     np.testing.assert_allclose(cas["ratio_mse_kN2"], cas["mse_kN2"] / cas["paper_mse_kN2"], rtol=1e-5)  # %.6g
@@ -305,19 +306,19 @@ def test_tables_have_the_promised_columns(run):
     motion = pd.read_csv(run / "results/tables/section4_motion.csv")
     assert motion.groupby("signal")["chosen"].sum().tolist() == [1, 1]
     ff = pd.read_csv(run / "results/tables/five_frequency.csv")
-    assert sorted(set(ff["frequency_Hz"])) == [2.5, 10.0] and set(ff["controller"]) == {"cascade", "olc_im"}
+    assert sorted(set(ff["frequency_Hz"])) == [2.5, 10.0] and list(ff["controller"].unique()) == controllers
     for k in (3, 4, 5, 6):
         t = pd.read_csv(run / f"results/tables/table{k}.csv")
         assert t["road"].tolist() == ["sine", "random"]
         assert t["paper_max_error_kN"].notna().all() and (t["max_error_kN"] > 0).all()
     comfort = pd.read_csv(run / "results/tables/ride_comfort.csv")
-    assert len(comfort) == 2 * 4 * 3 and set(comfort["controller"]) == {"passive", "olc_im", "cascade"}
+    assert len(comfort) == 2 * 4 * len(registered()) and list(comfort["controller"].unique()) == registered()
     assert (comfort["wk_rms_accel_m_s2"] > 0).all() and (comfort["piston_speed_max_m_s"] > 0).all()
     claims = pd.read_csv(run / "results/tables/claims.csv").set_index("id")
     seat = claims[claims.index.str.startswith("seat_")]
     assert len(seat) == 8 and set(seat["verdict"]) <= {"holds", "does not hold"}
     sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
-    assert len(sweep) == 2 * 3 and sweep["temperature_C"].iloc[0] == 25.0
+    assert len(sweep) == len(tracking_controllers()) * 3 and sweep["temperature_C"].iloc[0] == 25.0
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
     mapped = pd.read_csv(ROOT / "resources/paper_comparison.csv")
     assert comparison["id"].tolist() == mapped["id"].tolist()
@@ -398,7 +399,8 @@ FIGURE_RULES = {
         ),
         (
             "simulation:\n  five_frequency:\n    cycles: 5\n",
-            {"five_frequency_study", "fig_five_frequency", "record_simulation", "table_markdown"},
+            {"five_frequency_study", "fig_five_frequency", "record_simulation", "table_markdown", "claims",
+             "replication_summary"},  # the baseline claims read the five-frequency table
             {"five_frequency_study"},
         ),
         (
