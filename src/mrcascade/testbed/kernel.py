@@ -54,21 +54,27 @@ N_OUT = 6  # force_damper, force_true, current_eff, temperature, z, y
 
 
 @njit(cache=True, inline="always")
-def _saturating(a, b, isat, i):
-    return a + b * isat * math.tanh(i / isat)
+def temperature_factors(p, T):
+    """The yield and viscous factors [-] at temperature ``T`` [degC]."""
+    dT = T - p[I_TREF]
+    return max(p[I_YFLOOR], 1.0 - p[I_KY] * dT), math.exp(-p[I_KV] * dT)
+
+
+@njit(cache=True, inline="always")
+def _coefficients(p, i_eff, fy, fv):
+    isat = p[I_ISAT]
+    th = math.tanh(i_eff / isat)  # shared by the three terms, each still a + (b isat) tanh(i / isat)
+    alpha = (p[I_ALPHA_A] + p[I_ALPHA_B] * isat * th) * fy
+    c0 = (p[I_C0_A] + p[I_C0_B] * isat * th) * fv
+    c1 = (p[I_C1_A] + p[I_C1_B] * isat * th) * fv
+    return alpha, c0, c1
 
 
 @njit(cache=True)
 def damper_coefficients(p, i_eff, T):
     """alpha [N/m], c0 [N s/m], c1 [N s/m] at current ``i_eff`` [A] and temperature ``T`` [degC]."""
-    dT = T - p[I_TREF]
-    fy = max(p[I_YFLOOR], 1.0 - p[I_KY] * dT)
-    fv = math.exp(-p[I_KV] * dT)
-    isat = p[I_ISAT]
-    alpha = _saturating(p[I_ALPHA_A], p[I_ALPHA_B], isat, i_eff) * fy
-    c0 = _saturating(p[I_C0_A], p[I_C0_B], isat, i_eff) * fv
-    c1 = _saturating(p[I_C1_A], p[I_C1_B], isat, i_eff) * fv
-    return alpha, c0, c1
+    fy, fv = temperature_factors(p, T)
+    return _coefficients(p, i_eff, fy, fv)
 
 
 @njit(cache=True, inline="always")
@@ -143,6 +149,7 @@ def advance_sample(p, s, x0, v0, x1, v1, i_cmd, dt):
     tau = p[I_TAU]
     decay_half = math.exp(-0.5 * h / tau)
     T = s[5]
+    fy, fv = temperature_factors(p, T)  # the temperature is held over the interval
     y, z, q, qd, i = s[0], s[1], s[2], s[3], s[4]
     mech_energy = 0.0
     joule_energy = 0.0
@@ -155,9 +162,9 @@ def advance_sample(p, s, x0, v0, x1, v1, i_cmd, dt):
         xb, vb = _hermite(x0, v0, x1, v1, dt, sb)
         im = i_cmd + (i - i_cmd) * decay_half
         ib = i_cmd + (im - i_cmd) * decay_half
-        aa, c0a, c1a = damper_coefficients(p, i, T)
-        am, c0m, c1m = damper_coefficients(p, im, T)
-        ab, c0b, c1b = damper_coefficients(p, ib, T)
+        aa, c0a, c1a = _coefficients(p, i, fy, fv)
+        am, c0m, c1m = _coefficients(p, im, fy, fv)
+        ab, c0b, c1b = _coefficients(p, ib, fy, fv)
         k1y, k1z, k1q, k1d, F1 = _rates(p, aa, c0a, c1a, xa, va, y, z, q, qd)
         k2y, k2z, k2q, k2d, F2 = _rates(
             p, am, c0m, c1m, xm, vm,
