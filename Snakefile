@@ -12,8 +12,10 @@
 #                       block, validation (Figs. 5-7, 9), the measured damper
 #   simulation.smk      triple-step cascaded controller: its poles, the control
 #                       rate, the Section 4 simulations (Table 2, Figs. 11-12)
-#   experiments.smk     seat-suspension experiments, Section 5 (Tables 3-6,
-#                       Figs. 14-17)
+#   experiments.smk     seat-suspension experiments, Section 5 (Figs. 14-17), the
+#                       passive sweep
+#   monte_carlo.smk     every Section 4 and 5 run repeated over seeds (shards of
+#                       seeds), Tables 2-6 with their statistics over the seeds
 #   report.smk          the paper's numbers and claims against ours, the
 #                       one-page summary results/REPLICATION.md
 
@@ -36,6 +38,7 @@ include: "workflow/rules/data.smk"
 include: "workflow/rules/identification.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/experiments.smk"
+include: "workflow/rules/monte_carlo.smk"
 include: "workflow/rules/report.smk"
 
 

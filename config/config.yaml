@@ -159,6 +159,7 @@ identification:
   hidden_study:              # the paper's trial of q = sqrt(m + g) + a (Section 2.2), same data and seed
     sizes: [3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
     decimate: 5              # the trial runs at 200 Hz to bound its run time (E18)
+    seeds: [1, 2, 3, 4, 5]   # the trial repeated over these initial-weight seeds: results/tables/hidden_layer_seeds.csv
     free_run:                # free-run LM budget of each trial (one-step settings as forward.one_step)
       max_epochs: 80
       max_fail: 1000000
@@ -204,6 +205,8 @@ control:
       driver_time_constant_s: 0.005263  # the current driver's lag of the design plant G(s)/(tau s + 1) [s]
       crossover_plant_phase_deg: -45.0  # the PI loop crosses over where the design plant's phase is this [deg]
       phase_margin_deg: 60.0            # with this phase margin [deg]
+    cascade_1kHz:            # the cascade at the DAQ rate, gains mapped to keep the paper's z-plane poles (E36)
+      rate_Hz: 1000.0        # its control and current-update rate [Hz]
 
 simulation:
   # Section 4: force tracking on the identified Hammerstein model (ERRATA.md, E22-E24).
@@ -246,8 +249,12 @@ seat:
     f_max_N: 1500.0          # Remark 3: desired force within +-1500 N [N]
     surface: absolute        # the seat's absolute motion (skyhook-like), or relative
     switching: sign
-  project_desired: true      # the desired force is limited to the band the models say the damper can reach (E28)
-  passive_current_A: 0.3     # the passive baseline: a constant current [A] (E29)
+  sensors: measured          # the models see the DAQ's signals (measured) or the true piston motion (ideal) (E26)
+  project_desired: true      # the desired force is limited to the force band the models give the damper (E28)
+  demand_definition: shaped  # the headline error of Tables 3-6: against the raw, the projected or the shaped demand (E30)
+  passive:                   # the passive baselines, read off a sweep by criteria fixed before the run (E29)
+    sweep_currents_A: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+    fixed_criterion: room_mean_wk_rms   # the fixed setting: lowest mean Wk-weighted RMS over the roads, room temperature
   reference_filter_Hz: 100.0 # state-variable filter giving the triple-step law y*' and y*'' (E27) [Hz]
   desired_lag_s: 0.005263    # first-order shaping of the desired force to the current driver's lag; 0: none (E30) [s]
   record_every: 10           # time series and recordings keep every n-th control step (1 kHz) [-]
@@ -264,6 +271,14 @@ seat:
   temperature_sweep:
     road: random
     steps: 6                 # temperatures from ambient to the hot state, evenly spaced [-]
+
+monte_carlo:
+  # Every Section 4 simulation and seat experiment repeated over seeds (ERRATA.md, E35).
+  seeds: 20                  # number of seeds N [-]
+  seeds_per_shard: 20        # seeds per shard job [-] (a cluster runs the shards in parallel)
+  batch_runs: 32             # rig runs per batched call (memory: about 6.4 MB per run of 10 s) [-]
+  parameter_inflation: autocorrelation  # calibration covariance inflated for the residuals' autocorrelation; none
+  confidence: 0.95           # of the Wilson interval of a claim's share of seeds [-]
 
 recordings:
   # Views of the blueprint embedded in every .rrd file: title -> channels.

@@ -95,7 +95,9 @@ def test_the_seat_claims_are_rows_of_the_spec_evaluated_like_the_others():
     """Section 5's claims are data too: in the repository's spec, checked on the seat tables."""
     spec = read_claims_spec(ROOT / "resources" / "claims.csv").set_index("id")
     seat = spec[spec.index.str.startswith("seat_")]
-    assert list(seat.index) == [f"seat_{k}" for k in range(1, 9)] and set(seat["section"]) == {"5"}
+    expected = [f"seat_{k}" for k in range(1, 9)]
+    expected[7:7] = ["seat_7_best_passive"]
+    assert list(seat.index) == [*expected, "seat_8_best_passive"] and set(seat["section"]) == {"5"}
     assert set(seat["check"]) == {"compare"}
     tables = {op.table for row in seat.itertuples() for op in (parse_operand(row.lhs), parse_operand(row.rhs))}
     assert tables == {"table3.csv", "table4.csv", "table5.csv", "table6.csv", "ride_comfort.csv"}

@@ -17,8 +17,6 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-import pytest
-
 from .conftest import ROOT
 
 PACKAGE = ROOT / "src" / "mrcascade"
@@ -193,14 +191,22 @@ def test_the_docs_index_lists_every_page_and_every_link_resolves():
     assert not broken, "links to Markdown files that do not exist:\n" + "\n".join(broken)
 
 
-@pytest.mark.parametrize("name", sorted(SIZE_EXEMPT))
-def test_every_exemption_is_still_needed(name):
+def _within_every_limit(name: str) -> bool | None:
+    """Whether the module ``name`` is within every size limit (None: no such module)."""
     module = next((m for m in modules() if m.name == name), None)
-    assert module is not None, f"{name} is exempt from the size limits but does not exist: remove the entry"
-    over = (
-        module.lines > MAX_MODULE_LINES or module.docstring_lines > MAX_DOCSTRING_LINES or bool(long_functions(module))
-    )
-    assert over, f"{name} is within every size limit now: remove it from SIZE_EXEMPT"
+    if module is None:
+        return None
+    over = module.lines > MAX_MODULE_LINES or module.docstring_lines > MAX_DOCSTRING_LINES or long_functions(module)
+    return not over
+
+
+def test_every_exemption_is_still_needed():
+    """An exemption whose module is gone or back within the limits must be removed (none are exempt today)."""
+    stale = {name: _within_every_limit(name) for name in sorted(SIZE_EXEMPT)}
+    missing = [name for name, ok in stale.items() if ok is None]
+    within = [name for name, ok in stale.items() if ok]
+    assert not missing, f"exempt from the size limits but do not exist (remove the entries): {missing}"
+    assert not within, f"within every size limit now (remove them from SIZE_EXEMPT): {within}"
 
 
 def test_the_counts_match_a_hand_count():

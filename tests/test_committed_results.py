@@ -20,14 +20,17 @@ import csv
 
 import pandas as pd
 import pytest
+import yaml
 
 from mrcascade import claims as claims_mod
 from mrcascade import comparison, outcomes, report, tables
+from mrcascade.seeds import SeedTables
 
 from .conftest import ROOT
 
 TABLES = ROOT / "results" / "tables"
 RESOURCES = ROOT / "resources"
+CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 
 def _read_rows(path) -> list[dict[str, str]]:
@@ -58,7 +61,9 @@ def test_claim_has_its_recorded_verdict(row):
 
 
 def test_every_row_recomputed_from_the_committed_tables_has_its_recorded_outcome():
-    problems = outcomes.check_tables(TABLES, RESOURCES)
+    problems = outcomes.check_tables(
+        TABLES, RESOURCES, CONFIG["seat"]["table_roads"], CONFIG["monte_carlo"]["confidence"]
+    )
     assert not problems, "\n".join(problems)
 
 
@@ -75,7 +80,8 @@ def test_committed_comparison_is_computed_from_the_committed_tables(tmp_path):
 def test_committed_claims_are_computed_from_the_committed_tables(tmp_path, monkeypatch):
     monkeypatch.chdir(ROOT)  # the evidence names the tables as the workflow does: results/tables/NAME
     spec = claims_mod.read_claims_spec("resources/claims.csv")
-    table = claims_mod.evaluate_claims(spec, "results/tables")
+    seeds = SeedTables(pd.read_csv("results/tables/monte_carlo.csv"), tuple(CONFIG["seat"]["table_roads"]))
+    table = claims_mod.evaluate_claims(spec, "results/tables", seeds, CONFIG["monte_carlo"]["confidence"])
     tables.write_table(table, tmp_path / "claims.csv")
     assert (tmp_path / "claims.csv").read_bytes() == (TABLES / "claims.csv").read_bytes()
 

@@ -29,7 +29,8 @@ from mrcascade.settings import ReferenceSettings, from_mapping
 from .test_section4 import COMPOSITE, LINEAR, LOOP, MOTION, SINE, _inverse_net, _law
 
 LOWER_LEVELS = {"heaviside": {}, "inverse_pi": {"driver_time_constant_s": 0.005263, "crossover_plant_phase_deg": -45.0,
-                                                "phase_margin_deg": 60.0}}  # fmt: skip
+                                                "phase_margin_deg": 60.0},
+                "cascade_1kHz": {"rate_Hz": 1000.0}}  # fmt: skip
 
 # --------------------------------------------------------------------------- a controller in a few lines
 

@@ -7,7 +7,13 @@ import pandas as pd
 import pytest
 
 from mrcascade.identification.bpnet import BPNetwork
-from mrcascade.identification.forward import forward_errors, free_run_by_test, identify_forward, model_data
+from mrcascade.identification.forward import (
+    forward_errors,
+    free_run_by_test,
+    hidden_layer_seed_table,
+    identify_forward,
+    model_data,
+)
 from mrcascade.protocol import sine_amplitude_m
 from mrcascade.settings import ForwardTraining, from_mapping
 from mrcascade.signals import sine_stroke
@@ -98,3 +104,26 @@ def test_static_start_is_the_3_input_network_with_zero_feedback_weight(ident):
         err.loc[("free-run trained", "free-run", "train"), "nrmse"]
         < err.loc[("one-step trained", "free-run", "train"), "nrmse"]
     )
+
+
+def _trial_rows(seed: int, q: int, validation: float, test: float) -> list[dict]:
+    rows = []
+    for part, free in (("validation", validation), ("test", test)):
+        for network in ("one-step trained", "free-run trained"):
+            for mode in ("one-step", "free-run"):
+                nrmse = free if (network, mode) == ("free-run trained", "free-run") else 0.5
+                rows.append({"seed": seed, "n_hidden": q, "network": network, "mode": mode, "part": part,
+                             "nrmse": nrmse, "normalised_mse": 1e-5, "model_rate_Hz": 200.0})  # fmt: skip
+    return rows
+
+
+def test_the_hidden_layer_trial_over_seeds_counts_the_selections_and_spreads():
+    # seed 1 selects q = 12, seed 2 selects q = 11, seed 3 selects q = 12 (all on validation)
+    val = {1: {11: 0.05, 12: 0.04}, 2: {11: 0.03, 12: 0.06}, 3: {11: 0.09, 12: 0.02}}
+    test = {1: {11: 0.5, 12: 0.1}, 2: {11: 0.01, 12: 0.2}, 3: {11: 0.5, 12: 0.3}}  # never read for the choice
+    trials = pd.DataFrame([r for s in val for q in val[s] for r in _trial_rows(s, q, val[s][q], test[s][q])])
+    table = hidden_layer_seed_table(trials).set_index("n_hidden")
+    assert table["seeds"].tolist() == [3, 3] and table["seeds_selected"].to_dict() == {11: 1, 12: 2}
+    assert table.loc[12, "nrmse_free_run_validation_mean"] == pytest.approx(0.04)
+    assert table.loc[12, "nrmse_free_run_validation_std"] == pytest.approx(np.std([0.04, 0.06, 0.02], ddof=1))
+    assert table.loc[11, "nrmse_free_run_test_min"] == 0.01 and table.loc[11, "nrmse_free_run_test_max"] == 0.5

@@ -14,12 +14,14 @@ import shutil
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from mrcascade import outcomes
 
 from .conftest import ROOT
 
 TABLES = ROOT / "results" / "tables"
+CONFIG = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
 
 
 @pytest.fixture
@@ -60,13 +62,13 @@ def record(resources, kind: str, rid: str, expected: str, side: str = "") -> Non
 
 def problems(copies) -> list[str]:
     tables, resources = copies
-    return outcomes.check_tables(tables, resources)
+    return outcomes.check_tables(tables, resources, CONFIG["seat"]["table_roads"], CONFIG["monte_carlo"]["confidence"])
 
 
 PAPER_T3_SINE_MAX = float(
     pd.read_csv(ROOT / "resources" / "reference_values.csv").set_index("id").loc["table3_sine_max_error", "value"]
 )
-T3_SINE = ("table3.csv", "road == 'sine'", "max_error_kN")
+T3_SINE = ("table3.csv", "road == 'sine'", "max_error_kN_median")  # Tables 3-6 compare the median over the seeds
 
 
 def test_the_undoctored_copies_have_no_problem(copies):
@@ -80,10 +82,10 @@ def test_a_nan_fails_naming_the_row(copies):
 
 
 def test_an_error_fails_naming_the_row(copies):
-    drop_column(copies[0], "table4.csv", "mse_kN2")
+    drop_column(copies[0], "table4.csv", "mse_kN2_median")
     found = problems(copies)
     for rid in ("table4_sine_mse", "table4_random_mse"):
-        assert any(p.startswith(f"number {rid}: error: ") and "mse_kN2" in p for p in found), found
+        assert any(p.startswith(f"number {rid}: error: ") and "mse_kN2_median" in p for p in found), found
 
 
 def test_a_miss_moving_to_the_other_side_fails_naming_the_row(copies):
@@ -123,6 +125,19 @@ def test_a_claim_verdict_flipping_either_way_fails_naming_the_claim(copies, reco
     doctor(tables, *LHS, lhs)
     found = [p for p in problems(copies) if p.startswith(f"claim {CLAIM}:")]
     assert len(found) == 1 and got in found[0], found
+
+
+def test_a_claim_judged_over_the_seeds_flips_with_the_seeds_naming_the_claim(copies):
+    """seat_3 holds in the nominal tables but in too few seeds: the seeds, not the nominal run, decide."""
+    tables = copies[0]
+    assert not [p for p in problems(copies) if p.startswith("claim seat_3:")]
+    path = tables / "monte_carlo.csv"
+    mc = pd.read_csv(path)
+    hot = (mc["study"] == "seat") & (mc["condition"] == "hot") & (mc["controller"] == "cascade")
+    mc.loc[hot, "max_error_kN"] = 1e-3  # the cascade's hot maximum error far below OLC-IM's in every seed
+    mc.to_csv(path, index=False, float_format="%.6g", lineterminator="\n")
+    found = [p for p in problems(copies) if p.startswith("claim seat_3:")]
+    assert len(found) == 1 and "holds, recorded does not hold" in found[0] and "holds in 20 of 20 seeds" in found[0]
 
 
 def test_a_claim_that_cannot_be_evaluated_fails_naming_the_claim(copies):

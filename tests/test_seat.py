@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from scipy import signal
 
 from mrcascade.claims import evaluate_claims, read_claims_spec
 from mrcascade.control.barrier_smc import BarrierSMC, BarrierSMCGains, SeatModel
@@ -19,6 +20,7 @@ from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
 from mrcascade.identification.scaling import MinMaxScaler
 from mrcascade.seat.rig import SeatRig, simulate_rig
+from mrcascade.seat.sensors import DaqChain
 from mrcascade.seat.vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
 from mrcascade.testbed import kernel as tk
 from mrcascade.testbed.rig import Testbed
@@ -91,8 +93,14 @@ def test_passive_rig_is_the_testbed_on_the_seat_motion(default_config):
     assert np.all(res["current_cmd"][0] == 0.4) and np.abs(v).max() > 0.01
 
 
-def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_passive=0.3, T0=25.0, lag_s=0.0):
-    """The rig's closed loop of one run, step by step in Python (networks by predict_sample)."""
+def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_passive=0.3, T0=25.0, lag_s=0.0,
+                   daq=None):  # fmt: skip
+    """The rig's closed loop of one run, step by step in Python (networks by predict_sample).
+
+    The networks' memories (their last output, the last current) change once per model period (N steps);
+    the band is the forward network run on its own output at 0 A and 1 A; with ``daq`` the models see
+    the encoder-quantised displacement and the filtered velocity of the DAQ, sampled every ``daq_every`` steps.
+    """
     law, smc = _law(), _smc()
     N = 20
     p = tb.kernel_vector()
@@ -105,7 +113,11 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
     i_cmd = i_passive if lower == "passive" else 0.0
     s = tk.initial_state(p, 0.0, 0.0, i_cmd, T0)
     q = s[2]
-    hist = {"f": [q] * N, "i": [i_cmd] * N, "lo": [q] * N, "hi": [q] * N}
+    mem = {"f": q, "i": i_cmd, "lo": q, "hi": q}  # the networks' memories over one model period
+    F_hat, lo_run, hi_run = q, q, q
+    if daq is not None:
+        step, every, (b, a) = daq["step_m"], daq["every"], daq["filter"]
+        zi, xq, vm_new = signal.lfilter_zi(b, a) * 0.0, 0.0, 0.0
     xo = np.array([-q / law.plant.a, 0.0])
     smc_state, law_state = smc.initial_state(), None
     rf = drf = f_lag = 0.0
@@ -115,16 +127,29 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
     def fwd_at(i, xx, vv, fp):
         return fwd.predict_sample(np.array([i, xx, vv, fp]))
 
+    xm = vm = 0.0
     for j in range(n):
         xb, vb, ab = base.displacement_m[j], base.velocity_m_s[j], base.acceleration_m_s2[j]
         x, v = x_s - xb, v_s - vb
+        if daq is None:
+            xm, vm = x, v
+        elif j % every == 0 and j > 0:
+            x_new = round(x / step) * step
+            d, zi = signal.lfilter(b, a, [(x_new - xq) * daq["rate_Hz"]], zi=zi)
+            xq, vm_new = x_new, d[0]
+        if j % N == 0 and j > 0:
+            mem = {"f": F_hat, "i": i_cmd, "lo": lo_run, "hi": hi_run}
+        if daq is not None and j % N == 0:
+            xm, vm = xq, vm_new
         ym = q + offset + noise[j]
         smc_state, so = smc.step(smc_state, x_s, v_s, xb, vb, ab)
-        lo_run, hi_run = fwd_at(0.0, x, v, hist["lo"][0]), fwd_at(1.0, x, v, hist["hi"][0])
-        f_band = min(max(so.force, min(lo_run, hi_run)), max(lo_run, hi_run))
+        if daq is None or j % N == 0:
+            lo_run, hi_run = fwd_at(0.0, xm, vm, mem["lo"]), fwd_at(1.0, xm, vm, mem["hi"])
+        band = (min(lo_run, hi_run), max(lo_run, hi_run))  # one band: projection, shaping and saturation
+        f_band = min(max(so.force, band[0]), band[1])
         gain = 1 - math.exp(-DT / lag_s) if lag_s else 1.0
         f_lag = f_band if law_state is None else f_lag + gain * (f_band - f_lag)
-        f_des = min(max(f_lag, min(lo_run, hi_run)), max(lo_run, hi_run))
+        f_des = min(max(f_lag, band[0]), band[1])
         if law_state is None:
             rf, law_state = f_des, law.initial_state(f_des, ym)
         ddrf = wf * wf * (f_des - rf) - 2 * wf * drf
@@ -132,18 +157,15 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
         if lower == "cascade":
             law_state, lo = law.step(law_state, f_des, drf, ddrf, xo[0], xo[1], ym, sat)
             u = lo.u
-        fa, fb = fwd_at(0.0, x, v, hist["f"][0]), fwd_at(1.0, x, v, hist["f"][0])
         if lower == "passive":
             i_cmd, sat = i_passive, False
-        elif u <= min(fa, fb) or u >= max(fa, fb):
-            i_cmd, sat = (0.0, 1.0)[int(np.argmin([abs(u - fa), abs(u - fb)]))], True
+        elif u <= band[0] or u >= band[1]:
+            i_cmd, sat = (0.0, 1.0)[int(np.argmin([abs(u - lo_run), abs(u - hi_run)]))], True
         else:
-            raw = inv.predict_sample(np.array([x, v, u, hist["i"][0]]))
+            raw = inv.predict_sample(np.array([xm, vm, u, mem["i"]]))
             i_cmd = min(max(raw, 0.0), 1.0)
             sat = i_cmd != raw
-        F_hat = fwd_at(i_cmd, x, v, hist["f"][0])
-        for key, val in (("f", F_hat), ("i", i_cmd), ("lo", lo_run), ("hi", hi_run)):
-            hist[key] = [*hist[key][1:], val]
+        F_hat = fwd_at(i_cmd, xm, vm, mem["f"])
         a_s = (-k * (x_s - xb) - c * (v_s - vb) - q) / m
         rows.append((f_des, q, i_cmd, a_s, xo[0]))
         xo = Ao @ xo + Bo * F_hat + L * (ym - law.plant.c * xo[0])
@@ -156,16 +178,25 @@ def _reference_rig(tb, fwd, inv, base, lower, noise, offset, wf_Hz=100.0, i_pass
     return np.array(rows).T
 
 
-@pytest.mark.parametrize(("lower", "lag_s"), [("olc_im", 0.0), ("cascade", 0.0), ("cascade", 0.005)])
-def test_rig_kernel_equals_a_per_step_python_loop(default_config, random_frame, random_net, lower, lag_s):
+@pytest.mark.parametrize(
+    ("lower", "lag_s", "sensors"),
+    [("olc_im", 0.0, "ideal"), ("cascade", 0.0, "ideal"), ("cascade", 0.005, "ideal"), ("olc_im", 0.0, "measured"),
+     ("cascade", 0.005, "measured")],
+)  # fmt: skip
+def test_rig_kernel_equals_a_per_step_python_loop(default_config, random_frame, random_net, lower, lag_s, sensors):
     tb = Testbed.from_config(default_config["testbed"])
     fwd, inv = random_net(random_frame(), q=5, seed=3), _inverse_net()
     n = 400
     base = _base(n, seed=1, amplitude=0.03)
     noise = 5.0 * np.random.default_rng(2).standard_normal(n)
+    daq = DaqChain.from_sensors(tb.sensors, measured=True) if sensors == "measured" else None
     res = simulate_rig(tb, RIG, _smc(), _law(), fwd, inv, 20, [base], lower=lower, initial_temperature_C=25.0,
-                       force_noise_N=noise[None, :], force_offset_N=3.0, desired_lag_s=lag_s)  # fmt: skip
-    ref = _reference_rig(tb, fwd, inv, base, lower, noise, 3.0, lag_s=lag_s)
+                       force_noise_N=noise[None, :], force_offset_N=3.0, desired_lag_s=lag_s, sensors=daq)  # fmt: skip
+    spec = None
+    if daq is not None:
+        spec = {"step_m": daq.resolution_m, "every": round(1.0 / (DT * daq.rate_Hz)), "filter": (daq.b, daq.a),
+                "rate_Hz": daq.rate_Hz}  # fmt: skip
+    ref = _reference_rig(tb, fwd, inv, base, lower, noise, 3.0, lag_s=lag_s, daq=spec)
     for row, name in enumerate(("f_des", "force", "current_cmd", "a_s", "x1_hat")):
         np.testing.assert_allclose(res[name][0], ref[row], rtol=1e-8, atol=1e-8 * (np.abs(ref[row]).max() + 1e-12),
                                    err_msg=name)  # fmt: skip
@@ -181,13 +212,38 @@ def test_the_seat_claims_of_the_spec_follow_the_tables(tmp_path):
     made = {"table3": _t(roads, [0.1, 0.1], [1e-3, 1e-3]), "table4": _t(roads, [0.2, 0.2], [2e-3, 2e-3]),
             "table5": _t(roads, [0.1, 0.3], [1.2e-3, 1.3e-3]), "table6": _t(roads, [0.3, 0.2], [4e-3, 5e-3]),
             "ride_comfort": pd.DataFrame({"condition": "hot", "road": "bump30",
-                                          "controller": ["passive", "olc_im", "cascade"],
-                                          "wk_rms_accel_m_s2": [1.0, 1.2, 0.8]})}  # fmt: skip
+                                          "controller": ["passive", "olc_im", "cascade", "passive_best"],
+                                          "wk_rms_accel_m_s2": [1.0, 1.2, 0.8, 0.85]})}  # fmt: skip
     for name, frame in made.items():
         frame.to_csv(tmp_path / f"{name}.csv", index=False)
     spec = read_claims_spec(Path(__file__).resolve().parents[1] / "resources" / "claims.csv")
     c = evaluate_claims(spec[spec["id"].str.startswith("seat_")], tmp_path).set_index("id")
-    assert c["verdict"].tolist() == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds"]
+    assert c["verdict"].tolist() == ["holds", "holds", "does not hold", "holds", "holds", "holds", "holds", "holds",
+                                     "holds", "holds"]  # fmt: skip
+    assert c.loc["seat_7_best_passive", "evidence"] == f"{tmp_path}/ride_comfort.csv (0.8 < 0.85)"
     assert c.loc["seat_3", "evidence"].endswith("(sine: 0.1 < 0.3; random: 0.3 < 0.2; holds on 1 of 2 rows)")
     assert c.loc["seat_5", "evidence"].startswith(f"{tmp_path}/table6.csv, {tmp_path}/table4.csv (")
     assert c.loc["seat_7", "evidence"] == f"{tmp_path}/ride_comfort.csv (0.8 < 1)"
+
+
+@pytest.mark.parametrize("lower", ["olc_im", "cascade"])
+def test_one_band_limits_the_demand_and_gives_the_edge_currents(default_config, random_frame, random_net, lower):
+    """One band for every lower level: the demand is limited to the forward network's forces at 0 A and 1 A,
+    and a demand at or beyond an edge of that same band gets exactly that edge's current (0 A at the 0 A
+    edge: no bias left for a lower level without an integrator to remove)."""
+    tb = Testbed.from_config(default_config["testbed"])
+    fwd, inv = random_net(random_frame(), q=5, seed=3), _inverse_net()
+    n = 3000
+    base = _base(n, seed=4, amplitude=0.03)
+    daq = DaqChain.from_sensors(tb.sensors, measured=True)
+    res = simulate_rig(tb, RIG, _smc(), _law(), fwd, inv, 20, [base], lower=lower, initial_temperature_C=25.0,
+                       sensors=daq)  # fmt: skip
+    lo, hi, u, i, f_des = (res[k][0] for k in ("band_lo", "band_hi", "u", "current_cmd", "f_des"))
+    low_edge, high_edge = np.minimum(lo, hi), np.maximum(lo, hi)
+    assert np.all((f_des >= low_edge) & (f_des <= high_edge))
+    below, above = u <= low_edge, u >= high_edge
+    assert below.sum() > 20 and above.sum() > 20, "the run must reach both edges of the band"
+    np.testing.assert_array_equal(i[below], np.where(lo <= hi, 0.0, 1.0)[below])
+    np.testing.assert_array_equal(i[above], np.where(hi >= lo, 1.0, 0.0)[above])
+    inside = ~(below | above)
+    assert np.all((i[inside] >= 0.0) & (i[inside] <= 1.0))

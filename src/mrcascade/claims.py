@@ -22,6 +22,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .seeds import share_verdict
+
 __all__ = [
     "COLUMNS",
     "SPEC_COLUMNS",
@@ -34,8 +36,19 @@ __all__ = [
 ]
 
 SPEC_COLUMNS: tuple[str, ...] = ("id", "section", "claim", "check", "lhs", "op", "rhs", "factor", "why")
-COLUMNS: tuple[str, ...] = ("id", "section", "claim", "verdict", "evidence")
-VERDICTS: tuple[str, ...] = ("holds", "does not hold", "not testable here")
+COLUMNS: tuple[str, ...] = (
+    "id",
+    "section",
+    "claim",
+    "verdict",
+    "evidence",
+    "verdict_nominal",
+    "seeds_holding",
+    "seeds",
+    "ci_low",
+    "ci_high",
+)
+VERDICTS: tuple[str, ...] = ("holds", "does not hold", "not testable here", "undecided")
 CHECKS: tuple[str, ...] = ("compare", "not_testable")
 OPS = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge, "==": operator.eq}
 AGGREGATES: tuple[str, ...] = ("value", "min", "max", "mean", "all", "argmin", "argmax")
@@ -167,8 +180,9 @@ def referenced_tables(spec: pd.DataFrame) -> list[str]:
     return sorted({op.table for op in _compare_operands(spec) if op.kind == "ref"})
 
 
-def evaluate_claims(spec: pd.DataFrame, tables_dir: str | os.PathLike) -> pd.DataFrame:
-    """Check every claim of ``spec`` on the tables of ``tables_dir``.
+def evaluate_claims(spec: pd.DataFrame, tables_dir: str | os.PathLike, seeds=None,
+                    confidence: float = 0.95) -> pd.DataFrame:  # fmt: skip
+    """Check every claim of ``spec`` on the tables of ``tables_dir``, and seed by seed where the seeds repeat them.
 
     Parameters
     ----------
@@ -176,13 +190,20 @@ def evaluate_claims(spec: pd.DataFrame, tables_dir: str | os.PathLike) -> pd.Dat
         A spec from :func:`read_claims_spec`.
     tables_dir : str or path-like
         Folder of the result tables (``results/tables``); the evidence names files under it.
+    seeds : SeedTables, optional
+        Per-seed views of the tables the seeds repeat (:class:`mrcascade.seeds.SeedTables`: ``seeds``,
+        ``tables``, ``view(seed)``).  A claim reading one of them is checked on every seed's view, its verdict
+        then rests on the share of seeds where it holds (:func:`mrcascade.seeds.share_verdict`).
+    confidence : float
+        Of the Wilson interval of that share [-].
 
     Returns
     -------
     pandas.DataFrame
-        Columns ``id, section, claim, verdict, evidence``; ``verdict`` is one of :data:`VERDICTS`;
-        ``evidence`` names the files and the numbers compared (4 significant digits), or says why the
-        claim is not testable here.
+        Columns :data:`COLUMNS`: ``verdict`` is one of :data:`VERDICTS`; ``evidence`` names the files and the
+        numbers compared (4 significant digits), or says why the claim is not testable here;
+        ``verdict_nominal`` is the verdict of the nominal tables alone; ``seeds_holding`` of ``seeds`` seeds and
+        the interval ``ci_low``-``ci_high`` of that share (empty for a claim the seeds do not repeat).
 
     Raises
     ------
@@ -194,8 +215,30 @@ def evaluate_claims(spec: pd.DataFrame, tables_dir: str | os.PathLike) -> pd.Dat
         with ``op`` (naming the claim).
     """
     tables = _read_tables(spec, Path(tables_dir))
-    rows = [_verdict_row(claim, tables, Path(tables_dir)) for claim in spec.itertuples(index=False)]
+    views = {s: seeds.view(s) for s in seeds.seeds} if seeds is not None else {}
+    seeded = seeds.tables if seeds is not None else set()
+    rows = []
+    for claim in spec.itertuples(index=False):
+        row = _verdict_row(claim, tables, Path(tables_dir))
+        row |= {"verdict_nominal": row["verdict"], "seeds_holding": "", "seeds": "", "ci_low": "", "ci_high": ""}
+        if claim.check == "compare" and views and _claim_tables(claim) & seeded:
+            k = sum(bool(_check(claim, tables | view)) for view in views.values())
+            verdict, lo, hi = share_verdict(k, len(views), confidence)
+            row |= {"verdict": verdict, "seeds_holding": k, "seeds": len(views), "ci_low": lo, "ci_high": hi,
+                    "evidence": f"{row['evidence']}; holds in {k} of {len(views)} seeds "
+                                f"({100 * confidence:g} % interval of the share {lo:.2f}-{hi:.2f})"}  # fmt: skip
+        rows.append(row)
     return pd.DataFrame(rows, columns=list(COLUMNS))
+
+
+def _claim_tables(claim) -> set[str]:
+    return {t for t in (_parse(claim.lhs, claim.id).table, _parse(claim.rhs, claim.id).table) if t}
+
+
+def _check(claim, tables: dict[str, pd.DataFrame]) -> bool:
+    lhs = _side(_parse(claim.lhs, claim.id), tables, claim.id)
+    rhs = _side(_parse(claim.rhs, claim.id), tables, claim.id)
+    return bool(_holds(lhs, claim.op, rhs, _factor(claim.factor), claim.id).all())
 
 
 # --------------------------------------------------------------------------- spec
@@ -318,10 +361,11 @@ def _cells(series: pd.Series, claim_id: str) -> np.ndarray:
 
 def _row_labels(rows: pd.DataFrame) -> tuple[str, ...]:
     """The text columns that vary over the selected rows, joined by '/'; else the first column."""
-    varying = [c for c in rows.columns if not pd.api.types.is_numeric_dtype(rows[c]) and rows[c].nunique() > 1]
+    counts = rows.select_dtypes(exclude=["number", "bool"]).nunique()
+    varying = list(counts.index[counts.to_numpy() > 1])
     if not varying:
-        return tuple(_fmt(v) for v in rows.iloc[:, 0])
-    return tuple("/".join(str(v) for v in r) for r in rows[varying].itertuples(index=False))
+        return tuple(_fmt(v) for v in rows.iloc[:, 0].tolist())
+    return tuple("/".join(str(v) for v in r) for r in zip(*(rows[c].tolist() for c in varying), strict=True))
 
 
 def _side(op: Operand, tables: dict[str, pd.DataFrame], claim_id: str) -> _Side:

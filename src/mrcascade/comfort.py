@@ -293,14 +293,38 @@ def ride_comfort(time_s, seat_accel_m_s2, stroke_m) -> RideComfort:
     step = (t[-1] - t[0]) / (t.size - 1)
     if not (step > 0 and np.max(np.abs(dt - step)) <= 1e-6 * step):
         raise ValueError("time_s must increase at a constant step")
-    rate = 1.0 / step
-    aw = wk_filter(a, rate)
-    aw_rms = rms(aw)
-    return RideComfort(
-        rms_accel_m_s2=rms(a),
-        wk_rms_accel_m_s2=aw_rms,
-        vdv_m_s175=float((np.sum(aw**4) / rate) ** 0.25),
-        wk_crest_factor=float(np.max(np.abs(aw)) / aw_rms) if aw_rms > 0 else math.nan,
-        peak_stroke_m=float(np.max(np.abs(x))),
-        rms_stroke_m=rms(x),
-    )
+    return RideComfort(**{k: float(v[0]) for k, v in ride_comfort_batch(1.0 / step, a[None, :], x[None, :]).items()})
+
+
+def ride_comfort_batch(rate_Hz: float, seat_accel_m_s2: np.ndarray, stroke_m: np.ndarray) -> dict[str, np.ndarray]:
+    """:class:`RideComfort`'s measures of many runs at once: one value per row of the (runs, n) arrays.
+
+    Parameters
+    ----------
+    rate_Hz : float
+        Sample rate [Hz], at least :data:`WK_MIN_RATE_HZ`.
+    seat_accel_m_s2, stroke_m : numpy.ndarray, shape (runs, n)
+        Seat acceleration [m/s^2] and suspension stroke [m] of each run, finite.
+
+    Returns
+    -------
+    dict
+        The fields of :class:`RideComfort`, each an array of shape (runs,).
+    """
+    a = np.asarray(seat_accel_m_s2, dtype=float)
+    x = np.asarray(stroke_m, dtype=float)
+    if a.ndim != 2 or a.shape != x.shape or a.shape[1] < 2:
+        raise ValueError(f"seat_accel_m_s2 and stroke_m must be (runs, n >= 2) arrays of one shape, got {a.shape}, "
+                         f"{x.shape}")  # fmt: skip
+    if not (np.all(np.isfinite(a)) and np.all(np.isfinite(x))):
+        raise ValueError("seat_accel_m_s2 and stroke_m must be finite")
+    aw = signal.sosfilt(wk_sos(rate_Hz), a, axis=1)
+    aw_rms = np.sqrt(np.mean(aw * aw, axis=1))
+    peak = np.max(np.abs(aw), axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crest = np.where(aw_rms > 0, peak / aw_rms, math.nan)
+    return {
+        "rms_accel_m_s2": np.sqrt(np.mean(a * a, axis=1)), "wk_rms_accel_m_s2": aw_rms,
+        "vdv_m_s175": (np.sum(aw**4, axis=1) / rate_Hz) ** 0.25, "wk_crest_factor": crest,
+        "peak_stroke_m": np.max(np.abs(x), axis=1), "rms_stroke_m": np.sqrt(np.mean(x * x, axis=1)),
+    }  # fmt: skip

@@ -124,13 +124,20 @@ def coverage_problems(comparison: pd.DataFrame, claims: pd.DataFrame, expected: 
     return out
 
 
-def check_tables(tables_dir: str | os.PathLike, resources_dir: str | os.PathLike) -> list[str]:
+def check_tables(tables_dir: str | os.PathLike, resources_dir: str | os.PathLike, table_roads=(),
+                 confidence: float = 0.95) -> list[str]:  # fmt: skip
     """Recompute the paper comparison and the claims from the tables of ``tables_dir`` row by row and
     check every row against ``resources_dir/expected_outcomes.csv``.  An error computing a row (a
     missing table or column, a failing query) is a problem naming the row, as is every mismatch.
+    Where ``tables_dir`` holds ``monte_carlo.csv`` the claims are judged over its seeds, as the workflow
+    judges them (``table_roads``: the roads of Tables 3-6; ``confidence``: of the share's interval).
     """
     from . import claims as claims_mod
     from . import comparison, tables
+    from .seeds import SeedTables
+
+    mc_path = Path(tables_dir) / "monte_carlo.csv"
+    seeds = SeedTables(pd.read_csv(mc_path), tuple(table_roads)) if mc_path.is_file() else None
 
     res = Path(resources_dir)
     expected = read_expected_outcomes(res / "expected_outcomes.csv")
@@ -154,7 +161,7 @@ def check_tables(tables_dir: str | os.PathLike, resources_dir: str | os.PathLike
     for k in range(len(spec)):
         cid = spec["id"].iloc[k]
         try:
-            row = claims_mod.evaluate_claims(spec.iloc[[k]], tables_dir).iloc[0]
+            row = claims_mod.evaluate_claims(spec.iloc[[k]], tables_dir, seeds, confidence).iloc[0]
         except (ValueError, KeyError, OSError) as err:
             problems.append(f"claim {cid}: error: {err}")
             continue

@@ -8,6 +8,7 @@ import os
 import sys
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from .config import ConfigError, read_config_file, validate_config
@@ -105,4 +106,5 @@ def run_rule(snakemake, entry) -> None:
     """A rule script's whole body: log to the rule's log file, then call the stage entry point ``entry`` with
     the rule's named ``input``, ``output`` and ``params``."""
     log_to(snakemake.log[0])
+    numba.set_num_threads(max(1, min(int(snakemake.threads), numba.config.NUMBA_NUM_THREADS)))  # the rule's share
     entry(snakemake.input, snakemake.output, snakemake.params)

@@ -69,6 +69,11 @@ def all_targets():
         "results/tables/ride_comfort.csv",
         "results/tables/temperature_sweep.csv",
         "results/figures/temperature_sweep.png",
+        "results/tables/passive_sweep.csv",
+        "results/figures/passive_sweep.png",
+        "results/tables/calibration_uncertainty.csv",
+        "results/tables/monte_carlo.csv",
+        "results/figures/monte_carlo.png",
         *expand("paper_figs/fig{k}.pdf", k=[14, 15, 16, 17]),
         "results/recordings/seat_experiments.rrd",
         "results/tables/paper_comparison.csv",
@@ -89,7 +94,8 @@ TABLES = [
     "forward_model_by_test", "forward_ablation", "hidden_layer_study", "linear_block", "linear_block_orders",
     "hammerstein_validation", "measured_forward_model", "inverse_model", "inverse_tracking", "controller_poles",
     "control_rate", "table2", "section4_motion", "section4_variants", "five_frequency", "table3", "table4", "table5",
-    "table6", "ride_comfort", "temperature_sweep", "paper_comparison", "claims",
+    "table6", "ride_comfort", "temperature_sweep", "passive_sweep", "calibration_uncertainty", "monte_carlo",
+    "paper_comparison", "claims",
 ]  # fmt: skip
 TABLE_CAPTIONS = {f"table{k}": "table3_6" for k in (3, 4, 5, 6)}
 REPORT_DIR = str(Path(workflow.basedir) / "workflow" / "report")  # the captions, beside the Snakefile
@@ -99,7 +105,8 @@ REPORT_DIR = str(Path(workflow.basedir) / "workflow" / "report")  # the captions
 FIGURES = [
     *(f"paper_figs/fig{k:02d}.png" for k in (2, 5, 6, 7, 9, 11, 12, 14, 15, 16, 17)),
     *(f"results/figures/{name}.png" for name in ("calibration_fit", "hidden_layer_study", "five_frequency",
-                                                "temperature_sweep", "paper_comparison")),
+                                                "temperature_sweep", "paper_comparison", "passive_sweep",
+                                                "monte_carlo")),
 ]  # fmt: skip
 
 
@@ -134,4 +141,6 @@ SEAT_SWEEP_SETTINGS = subset(
     config["seat"], *(k for k in config["seat"] if k not in ("fig16_road", "fig17_road", "record_every", "table_roads"))
 )
 SEAT_SIMULATION_SETTINGS = subset(config["simulation"], "band_limit", "current_range_A", "observer_pole_factor")
+MONTE_CARLO_SIMULATION_SETTINGS = subset(config["simulation"], *_SIMULATION_COMMON, "noise_N", "references",
+                                         "five_frequency")  # fmt: skip
 SEAT_RECORDING_SAMPLE_TIME_S = SETTINGS.seat_recording_sample_time_s

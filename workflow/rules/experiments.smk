@@ -2,6 +2,34 @@
 # comfort, the paper's claims, Figs. 14-17, a temperature sweep, and their recordings.
 
 
+rule passive_sweep:
+    input:
+        testbed="results/testbed/calibrated_testbed.json",
+        hot_state="results/testbed/hot_state.json",
+        forward="results/models/forward.npz",
+        inverse="results/models/inverse.npz",
+        linear="results/models/linear_block.json",
+    output:
+        table=report("results/tables/passive_sweep.csv", caption="../report/passive_sweep.rst", category="Experiments"),
+    log:
+        "logs/experiments/passive_sweep.log",
+    params:
+        control=CONTROL_SETTINGS,
+        seat=SEAT_SWEEP_SETTINGS,
+        simulation=SEAT_SIMULATION_SETTINGS,
+        model_sample_time_s=MODEL_SAMPLE_TIME_S,
+        seed=config["seed"],
+    conda:
+        "../../envs/environment.yaml"
+    priority: 10  # on the critical path: the experiments and the seeds wait for the passive baselines
+    threads: 2
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    script:
+        "../scripts/passive_sweep.py"
+
+
 rule seat_experiments:
     input:
         testbed="results/testbed/calibrated_testbed.json",
@@ -9,13 +37,9 @@ rule seat_experiments:
         forward="results/models/forward.npz",
         inverse="results/models/inverse.npz",
         linear="results/models/linear_block.json",
-        reference="resources/reference_values.csv",
+        passive="results/tables/passive_sweep.csv",
     output:
-        table3=report("results/tables/table3.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table4=report("results/tables/table4.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table5=report("results/tables/table5.csv", caption="../report/table3_6.rst", category="Experiments"),
-        table6=report("results/tables/table6.csv", caption="../report/table3_6.rst", category="Experiments"),
-        comfort=report("results/tables/ride_comfort.csv", caption="../report/ride_comfort.rst", category="Experiments"),
+        nominal="results/experiments/seat_nominal.csv",  # Tables 3-6 and ride comfort: results/tables/ (seed_tables)
         series="results/experiments/seat.parquet",
     log:
         "logs/experiments/seat_experiments.log",
@@ -27,8 +51,7 @@ rule seat_experiments:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
-    priority: 10  # on the critical path: the studies and figures fill the other core
-    threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
+    threads: 2
     resources:
         mem_mb=4000,
         runtime=10,
@@ -44,9 +67,7 @@ rule seat_temperature_sweep:
         inverse="results/models/inverse.npz",
         linear="results/models/linear_block.json",
     output:
-        table=report(
-            "results/tables/temperature_sweep.csv", caption="../report/temperature_sweep.rst", category="Experiments"
-        ),
+        table="results/experiments/temperature_sweep_nominal.csv",  # with the seeds' statistics: results/tables/
     log:
         "logs/experiments/seat_temperature_sweep.log",
     params:
@@ -57,7 +78,7 @@ rule seat_temperature_sweep:
         seed=config["seed"],
     conda:
         "../../envs/environment.yaml"
-    threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
+    threads: 2
     resources:
         mem_mb=3000,
         runtime=10,

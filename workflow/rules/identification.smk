@@ -137,6 +137,56 @@ rule hidden_layer_study:
         "../scripts/hidden_layer_study.py"
 
 
+rule hidden_layer_trial_seeded:
+    input:
+        data=identification_data,
+    output:
+        "results/identification/hidden_layer/seed{seed}/q{q}.csv",
+    log:
+        "logs/identification/hidden_layer/seed{seed}/q{q}.log",
+    params:
+        identification=FORWARD_SETTINGS,
+        free_run=config["identification"]["hidden_study"]["free_run"],
+        decimate=config["identification"]["hidden_study"]["decimate"],
+        n_hidden=lambda wildcards: int(wildcards.q),
+        weight_seed=lambda wildcards: int(wildcards.seed),
+    wildcard_constraints:
+        q=r"\d+",
+        seed=r"\d+",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=3000,
+        runtime=20,
+    script:
+        "../scripts/hidden_layer_trial.py"
+
+
+# Not in the default targets (about 4 CPU minutes per seed): snakemake results/tables/hidden_layer_seeds.csv
+rule hidden_layer_seeds:
+    input:
+        expand(
+            "results/identification/hidden_layer/seed{seed}/q{q}.csv",
+            seed=config["identification"]["hidden_study"]["seeds"],
+            q=HIDDEN_SIZES,
+        ),
+    output:
+        csv=report(
+            "results/tables/hidden_layer_seeds.csv", caption="../report/hidden_layer_seeds.rst", category="Identification"
+        ),
+    log:
+        "logs/identification/hidden_layer_seeds.log",
+    conda:
+        "../../envs/environment.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    script:
+        "../scripts/hidden_layer_seeds.py"
+
+
 rule fig_hidden_layer:
     input:
         "results/tables/hidden_layer_study.csv",

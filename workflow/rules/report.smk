@@ -47,10 +47,14 @@ rule claims:
     input:
         spec="resources/claims.csv",
         tables=CLAIM_TABLES,
+        monte_carlo="results/tables/monte_carlo.csv",
     output:
         table=report("results/tables/claims.csv", caption="../report/claims.rst", category="Report"),
     log:
         "logs/tables/claims.log",
+    params:
+        table_roads=config["seat"]["table_roads"],
+        confidence=config["monte_carlo"]["confidence"],
     conda:
         "../../envs/environment.yaml"
     threads: 1

@@ -16,6 +16,8 @@ rule controller_analysis:
     params:
         gains=config["control"]["gains"],
         law=config["control"]["law"],
+        rate_Hz=config["control"]["rate_Hz"],
+        lower_levels=subset(config["control"]["lower_levels"], "cascade_1kHz"),
         rate_study=config["control"]["rate_study"],
     conda:
         "../../envs/environment.yaml"
@@ -34,7 +36,7 @@ rule section4_simulation:
         linear="results/models/linear_block.json",
         reference="resources/reference_values.csv",
     output:
-        table2=report("results/tables/table2.csv", caption="../report/table2.rst", category="Simulation"),
+        table2="results/simulation/table2_nominal.csv",  # with the seeds' statistics: results/tables/table2.csv
         motion=report(
             "results/tables/section4_motion.csv", caption="../report/section4_motion.rst", category="Simulation"
         ),
@@ -66,9 +68,7 @@ rule five_frequency_study:
         inverse="results/models/inverse.npz",
         linear="results/models/linear_block.json",
     output:
-        table=report(
-            "results/tables/five_frequency.csv", caption="../report/five_frequency.rst", category="Simulation"
-        ),
+        table="results/simulation/five_frequency_nominal.csv",  # with the seeds' statistics: results/tables/
         series="results/simulation/five_frequency.parquet",
     log:
         "logs/simulation/five_frequency_study.log",

@@ -11,7 +11,7 @@ description: >
 type: object
 additionalProperties: false
 required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
-           simulation, seat, recordings]
+           simulation, seat, monte_carlo, recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -261,6 +261,7 @@ properties:
           sizes: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 200}}
           decimate: {type: integer, minimum: 1, maximum: 100}
           free_run: {$ref: "#/$defs/lm_settings"}
+          seeds: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0, maximum: 4294967295}}
       linear_block:
         type: object
         additionalProperties: false
@@ -322,9 +323,15 @@ properties:
       lower_levels:
         type: object
         additionalProperties: false
-        required: [heaviside, inverse_pi]
+        required: [heaviside, inverse_pi, cascade_1kHz]
         properties:
           heaviside: {type: object, additionalProperties: false, properties: {}}
+          cascade_1kHz:
+            type: object
+            additionalProperties: false
+            required: [rate_Hz]
+            properties:
+              rate_Hz: {type: number, minimum: 100, maximum: 1000000}
           inverse_pi:
             type: object
             additionalProperties: false
@@ -396,7 +403,8 @@ properties:
   seat:
     type: object
     additionalProperties: false
-    required: [rig, base_motion, vehicle, smc, project_desired, passive_current_A, reference_filter_Hz, desired_lag_s,
+    required: [rig, base_motion, vehicle, smc, sensors, project_desired, demand_definition, passive, reference_filter_Hz,
+               desired_lag_s,
                record_every,
                roads, table_roads, fig16_road, fig17_road, temperature_sweep]
     properties:
@@ -438,8 +446,16 @@ properties:
           f_max_N: {$ref: "#/$defs/positive"}
           surface: {enum: [absolute, relative]}
           switching: {enum: [sign, smooth]}
+      sensors: {enum: [measured, ideal]}
       project_desired: {type: boolean}
-      passive_current_A: {$ref: "#/$defs/current"}
+      demand_definition: {enum: [raw, projected, shaped]}
+      passive:
+        type: object
+        additionalProperties: false
+        required: [sweep_currents_A, fixed_criterion]
+        properties:
+          sweep_currents_A: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/$defs/current"}}
+          fixed_criterion: {enum: [room_mean_wk_rms, mean_wk_rms]}
       reference_filter_Hz: {type: number, exclusiveMinimum: 0, maximum: 5000}
       desired_lag_s: {type: number, minimum: 0, maximum: 1}
       record_every: {type: integer, minimum: 1, maximum: 1000}
@@ -474,6 +490,17 @@ properties:
         properties:
           road: {type: string}
           steps: {type: integer, minimum: 2, maximum: 50}
+
+  monte_carlo:
+    type: object
+    additionalProperties: false
+    required: [seeds, seeds_per_shard, batch_runs, parameter_inflation, confidence]
+    properties:
+      seeds: {type: integer, minimum: 1, maximum: 10000000}
+      seeds_per_shard: {type: integer, minimum: 1, maximum: 10000000}
+      batch_runs: {type: integer, minimum: 1, maximum: 4096}
+      parameter_inflation: {enum: [autocorrelation, none]}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
 
   recordings:
     type: object

@@ -1,4 +1,4 @@
-from mrcascade.stages.seat import experiments
+from mrcascade.stages.seat import experiments_stage
 from mrcascade.workflow_support import run_rule
 
-run_rule(snakemake, experiments)
+run_rule(snakemake, experiments_stage)

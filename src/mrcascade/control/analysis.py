@@ -7,7 +7,7 @@ the 1 kHz DAQ rate (ERRATA.md, E21).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import control
 import numpy as np
@@ -21,20 +21,27 @@ def _fmt_poles(poles: np.ndarray) -> str:
     return " ".join(f"{complex(p).real:.6g}{complex(p).imag:+.6g}j" for p in sorted(poles, key=lambda z: z.real))
 
 
-def pole_table(plant: PlantModel, gains: TripleStepGains) -> pd.DataFrame:
-    """Continuous closed-loop poles [rad/s] of the plant under every variant of the law.
+def _gains_text(gains: TripleStepGains) -> str:
+    return f"k0={gains.k0:.6g} k1={gains.k1:.6g} k2={gains.k2:.6g}"
 
-    Columns: ``form`` and ``output_gain`` (corrected or printed), ``poles`` (sorted by real part),
-    ``max_real_part_rad_s`` and ``stable``.
+
+def pole_table(plant: PlantModel, gains: TripleStepGains, designs: Mapping[str, TripleStepGains] | None = None,
+               ) -> pd.DataFrame:  # fmt: skip
+    """Continuous closed-loop poles [rad/s] of the plant under every variant of the law with the paper's
+    ``gains``, and under the corrected law with each further design of ``designs`` (name -> gains).
+
+    Columns: ``design`` (``paper`` or the name), ``gains``, ``form`` and ``output_gain`` (corrected or printed),
+    ``poles`` (sorted by real part), ``max_real_part_rad_s`` and ``stable``.
     """
+    cases = [("paper", gains, form, out) for form in FORMS for out in OUTPUT_GAINS]
+    cases += [(name, g, "corrected", "corrected") for name, g in (designs or {}).items()]
     rows = []
-    for form in FORMS:
-        for out in OUTPUT_GAINS:
-            poles = np.asarray(control.poles(closed_loop(plant, gains, form, out)))
-            rows.append({
-                "form": form, "output_gain": out, "poles": _fmt_poles(poles),
-                "max_real_part_rad_s": float(poles.real.max()), "stable": bool(poles.real.max() < 0),
-            })  # fmt: skip
+    for name, g, form, out in cases:
+        poles = np.asarray(control.poles(closed_loop(plant, g, form, out)))
+        rows.append({
+            "design": name, "gains": _gains_text(g), "form": form, "output_gain": out, "poles": _fmt_poles(poles),
+            "max_real_part_rad_s": float(poles.real.max()), "stable": bool(poles.real.max() < 0),
+        })  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -48,13 +55,13 @@ def reference_signals(t: np.ndarray, amplitude_N: float, frequency_Hz: float) ->
 
 def rate_table(
     plant: PlantModel, gains: TripleStepGains, rates_Hz: Sequence[float], *, amplitude_N: float, frequency_Hz: float,
-    duration_s: float, settle_s: float, form: str = "corrected", output_gain: str = "corrected",
+    duration_s: float, settle_s: float, form: str = "corrected", output_gain: str = "corrected", design: str = "paper",
 ) -> pd.DataFrame:  # fmt: skip
     """The sampled law (zero-order hold, exact states) on the plant at each control rate.
 
-    Columns: ``rate_Hz``, ``spectral_radius`` (largest closed-loop pole magnitude, < 1 when stable),
-    ``stable``, and for a stable loop the largest tracking error [N] of the sinusoidal reference after
-    ``settle_s`` [s], from rest (NaN when unstable).
+    Columns: ``design`` (the name of ``gains``), ``rate_Hz``, ``spectral_radius`` (largest closed-loop pole
+    magnitude, < 1 when stable), ``stable``, and for a stable loop the largest tracking error [N] of the
+    sinusoidal reference after ``settle_s`` [s], from rest (NaN when unstable).
     """
     rows = []
     for rate in rates_Hz:
@@ -67,7 +74,8 @@ def rate_table(
             resp = control.forced_response(sys, T=t, U=reference_signals(t, amplitude_N, frequency_Hz))
             e1 = np.asarray(resp.outputs)[1]
             err = float(np.max(np.abs(e1[t >= settle_s])))
-        rows.append({"rate_Hz": float(rate), "spectral_radius": radius, "stable": radius < 1.0, "max_error_N": err})
+        rows.append({"design": design, "rate_Hz": float(rate), "spectral_radius": radius, "stable": radius < 1.0,
+                     "max_error_N": err})  # fmt: skip
     return pd.DataFrame(rows)
 
 

@@ -25,9 +25,10 @@ from numba import njit, prange
 from ..identification.bpnet import BPNetwork
 from ..identification.linear_block import SecondOrder
 from . import kernels as kn
-from .lower import ControllerContext, lower_current, lower_demand, lower_start
+from .lower import ControllerContext, keyed_call, lower_current, lower_demand, lower_start
 from .lower import controller as registered_controller
 from .observer import observer_gain, zoh_matrices
+from .rates import steps_per_period
 from .triple_step import PlantModel, TripleStepLaw
 
 __all__ = [
@@ -71,9 +72,9 @@ def _check_choice(name: str, value: str, allowed: tuple[str, ...]) -> None:
 
 @njit(cache=True, parallel=True)
 def _closed_loop_kernel(
-    key, n_factor, delay_line, band, need_band, given_current, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo, c_o, a_o,
-    L, params, n_state, Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, dt, x, v, yr, dyr, ddyr, noise, cur, force0,
-    current0, out,
+    key, n_factor, n_control, delay_line, band, need_band, given_current, static_net, exact, Ad, Bd, c_p, a_p, Ao, Bo,
+    c_o, a_o, L, params, n_state, Wf1, bf1, wf2, bf2, Wi1, bi1, wi2, bi2, i_lo, i_hi, dt, x, v, yr, dyr, ddyr, noise,
+    cur, force0, current0, out,
 ):  # fmt: skip
     numba.literally(key)
     n_runs, n = x.shape
@@ -88,19 +89,23 @@ def _closed_loop_kernel(
         state = np.zeros(n_state)
         sig = np.zeros(len(kn.SIG_NAMES))
         diag = np.zeros(len(kn.DIAG_NAMES))
-        sig[kn.SIG_ILO], sig[kn.SIG_IHI], sig[kn.SIG_BAND], sig[kn.SIG_DT] = i_lo, i_hi, 1.0 if band else 0.0, dt
+        sig[kn.SIG_ILO], sig[kn.SIG_IHI], sig[kn.SIG_BAND] = i_lo, i_hi, 1.0 if band else 0.0
+        sig[kn.SIG_DT] = n_control * dt
+        u, h1, h2 = 0.0, 0.0, 0.0
         for k in range(n):
             y = c_p * p1
             ym = y + noise[r, k]
-            h1, h2 = (p1, p2) if exact else (o1, o2)
-            sig[kn.SIG_REF], sig[kn.SIG_DREF], sig[kn.SIG_DDREF] = yr[r, k], dyr[r, k], ddyr[r, k]
-            sig[kn.SIG_YMEAS], sig[kn.SIG_X1H], sig[kn.SIG_X2H] = ym, h1, h2
-            if k == 0:
-                lower_start(key, params, state, sig)
-            diag[:] = 0.0
-            u = lower_demand(key, params, state, sig, diag)
-            if delay_line or k % n_factor == 0:
-                # delay_line: every control step, the networks' memory inputs being their own outputs one
+            control_step = k % n_control == 0  # the controller runs every n_control steps, its outputs held
+            if control_step:
+                h1, h2 = (p1, p2) if exact else (o1, o2)
+                sig[kn.SIG_REF], sig[kn.SIG_DREF], sig[kn.SIG_DDREF] = yr[r, k], dyr[r, k], ddyr[r, k]
+                sig[kn.SIG_YMEAS], sig[kn.SIG_X1H], sig[kn.SIG_X2H] = ym, h1, h2
+                if k == 0:
+                    lower_start(key, params, state, sig)
+                diag[:] = 0.0
+                u = lower_demand(key, params, state, sig, diag)
+            if control_step and (delay_line or k % n_factor == 0):
+                # delay_line: at every control step, the networks' memory inputs being their own outputs one
                 # model period (n_factor steps) earlier; hold: at the model samples only, held in between
                 slot = k % n_factor if delay_line else 0
                 f_prev, i_last = f_mem[slot], i_mem[slot]
@@ -122,7 +127,8 @@ def _closed_loop_kernel(
                 f_mem[slot] = F
             kn.store(out, r, k, (y, ym, yr[r, k] - y, diag[kn.DIAG_U0], diag[kn.DIAG_U1], diag[kn.DIAG_U2], u, i_prev,
                                  F, h1, h2))  # fmt: skip
-            o1, o2 = kn.observer_step(Ao, Bo, L, c_o, o1, o2, F, ym)
+            if control_step:
+                o1, o2 = kn.observer_step(Ao, Bo, L, c_o, o1, o2, F, ym)
             q1 = Ad[0, 0] * p1 + Ad[0, 1] * p2 + Bd[0] * F
             q2 = Ad[1, 0] * p1 + Ad[1, 1] * p2 + Bd[1] * F
             p1, p2 = q1, q2
@@ -266,6 +272,15 @@ def _excitations(ctrl, controller, inverse, displacement_m, velocity_m_s, y_ref_
     """The excitations of :func:`simulate_closed_loop` as float64 arrays of shape (runs, n), checked: ``x``,
     ``v``, ``y*``, ``y*'``, ``y*''``, the noise and the open-loop current (zeros where not given)."""
     x = _runs_array(displacement_m, "displacement_m", None, None)
+    if noise_N is not None and np.ndim(noise_N) == 2 and x.shape[0] == 1:
+        # one excitation under several noise realisations: the excitation repeats for every run
+        # (an array of another shape is left as it is, for _runs_array to name it)
+        one, runs = x.shape, np.shape(noise_N)[0]
+        x = np.ascontiguousarray(np.broadcast_to(x, (runs, x.shape[1])))
+        velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, current_A = (
+            np.broadcast_to(np.asarray(a, dtype=np.float64), x.shape) if np.shape(a) in (one, one[1:]) else a
+            for a in (velocity_m_s, y_ref_N, dy_ref_N_s, ddy_ref_N_s2, current_A)
+        )
     n_runs, n = x.shape
     if n == 0 or n_runs == 0:
         raise ValueError("the excitation must have at least one run and one sample")
@@ -394,17 +409,22 @@ def simulate_closed_loop(
         context = ControllerContext(law, (i_lo, i_hi))
     params = ctrl.parameter_vector(context)
     dt_c = law.dt
+    own = ctrl.control_law(context)  # the law at the controller's rate: every n_control steps
+    n_control = steps_per_period(own.dt, dt_c, f"controller {controller}")
+    if n_factor % n_control and n_control % n_factor:
+        raise ValueError(f"controller {controller}: its period ({n_control} steps) and the model's ({n_factor} "
+                         "steps) must be multiples of one another")  # fmt: skip
     plant = PlantModel.from_second_order(linear)
     Ad, Bd = zoh_matrices(plant, dt_c)
-    Ao, Bo = zoh_matrices(law.plant, dt_c)
-    L = observer_gain(law, observer_pole_factor).gain if observer == "model" else np.zeros(2)
+    Ao, Bo = zoh_matrices(own.plant, own.dt)
+    L = observer_gain(own, observer_pole_factor).gain if observer == "model" else np.zeros(2)
 
     out = np.empty((len(OUTPUTS), n_runs, n))
-    _closed_loop_kernel(
-        ctrl.key, n_factor, network_update == "delay_line", bool(band_limit), need_band, given, static == "network",
-        observer == "exact", Ad, Bd, plant.c, plant.a, Ao, Bo, law.plant.c, law.plant.a, np.ascontiguousarray(L),
-        params, ctrl.n_state, *fwd, *inv, i_lo, i_hi, float(dt_c), x, v, yr, dyr, ddyr, noise, cur, force0, current0,
-        out,
+    keyed_call(
+        _closed_loop_kernel, ctrl.key, n_factor, n_control, network_update == "delay_line", bool(band_limit),
+        need_band, given, static == "network", observer == "exact", Ad, Bd, plant.c, plant.a, Ao, Bo,
+        law.plant.c, law.plant.a, np.ascontiguousarray(L), params, ctrl.n_state, *fwd, *inv, i_lo, i_hi,
+        float(dt_c), x, v, yr, dyr, ddyr, noise, cur, force0, current0, out,
     )  # fmt: skip
     signals = {name: out[k] for k, name in enumerate(OUTPUTS)}
     return ClosedLoopResponse(

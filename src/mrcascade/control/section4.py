@@ -342,10 +342,10 @@ class TrackingCase:
     response: ClosedLoopResponse
     window: np.ndarray
 
-    def metrics(self, percent_base_N: float) -> dict[str, float]:
-        """:func:`tracking_metrics` over the window, plus ``outside_band_pct`` [%] and the largest error
-        where the reference was inside the band, ``max_error_in_band_kN`` [kN]."""
-        y_ref, y = self.response.y_ref[0], self.response.y[0]
+    def metrics(self, percent_base_N: float, run: int = 0) -> dict[str, float]:
+        """:func:`tracking_metrics` of run ``run`` over the window, plus ``outside_band_pct`` [%] and the largest
+        error where the reference was inside the band, ``max_error_in_band_kN`` [kN]."""
+        y_ref, y = self.response.y_ref[run], self.response.y[run]
         out = (y_ref < self.band_low_N) | (y_ref > self.band_high_N)
         row = tracking_metrics(y_ref, y, percent_base_N=percent_base_N, mask=self.window)
         inside = self.window & ~out

@@ -277,3 +277,19 @@ def hidden_layer_table(trials: pd.DataFrame) -> pd.DataFrame:
     best = int(wide.loc[wide["nrmse_free_run_trained_free_run_validation"].idxmin(), "n_hidden"])
     wide["selected"] = wide["n_hidden"] == best
     return wide
+
+
+def hidden_layer_seed_table(trials: pd.DataFrame) -> pd.DataFrame:
+    """The hidden-layer trial repeated over initial-weight seeds: for each size, the mean, standard deviation
+    (ddof 1), minimum and maximum over the seeds of the free-run-trained network's free-run NRMSE on the
+    validation and the test segments, and ``seeds_selected``: in how many seeds the size wins on validation
+    (:func:`hidden_layer_table` per seed, with a ``seed`` column in ``trials``)."""
+    per_seed = [hidden_layer_table(rows.drop(columns="seed")).assign(seed=seed)
+                for seed, rows in trials.groupby("seed", sort=True)]  # fmt: skip
+    runs = pd.concat(per_seed, ignore_index=True)
+    out = runs.groupby("n_hidden").agg(seeds=("seed", "nunique"), seeds_selected=("selected", "sum"))
+    for column, name in (("nrmse_free_run_trained_free_run_validation", "validation"),
+                         ("nrmse_free_run_trained_free_run", "test")):  # fmt: skip
+        stats = runs.groupby("n_hidden")[column].agg(["mean", "std", "min", "max"])
+        out = out.join(stats.rename(columns=lambda c, n=name: f"nrmse_free_run_{n}_{c}"))
+    return out.reset_index()

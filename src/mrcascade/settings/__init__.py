@@ -32,7 +32,9 @@ from .sections import (
     LinearBlockSettings,
     LoopSettings,
     MeasuredSettings,
+    MonteCarloSettings,
     MotionSettings,
+    PassiveSettings,
     ProtocolSettings,
     RateStudySettings,
     RecordingSettings,
@@ -65,7 +67,9 @@ __all__ = [
     "LinearBlockSettings",
     "LoopSettings",
     "MeasuredSettings",
+    "MonteCarloSettings",
     "MotionSettings",
+    "PassiveSettings",
     "ProtocolSettings",
     "RateStudySettings",
     "RecordingSettings",
@@ -102,6 +106,7 @@ class Settings:
     control: ControlSettings
     simulation: SimulationSettings
     seat: SeatSettings
+    monte_carlo: MonteCarloSettings
     recordings: RecordingSettings
 
     @classmethod

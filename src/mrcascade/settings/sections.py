@@ -150,6 +150,7 @@ class HiddenStudySettings:
     sizes: tuple[int, ...]
     decimate: int
     free_run: Numbers
+    seeds: tuple[int, ...] = ()  # weight-initialisation seeds of the repeated trial (its own target)
 
 
 @dataclass(frozen=True)
@@ -323,16 +324,24 @@ class RoadSettings:
 
 @dataclass(frozen=True)
 class SeatRigSettings:
-    """The rig, its base motion and the upper level of the seat experiments (a view of ``seat``)."""
+    """The rig, its base motion, the upper level and what the models see (a view of ``seat``)."""
 
     rig: Numbers
     base_motion: str
     vehicle: Numbers
     smc: SMCSettings
+    sensors: str
     project_desired: bool
-    passive_current_A: float
     reference_filter_Hz: float
     desired_lag_s: float
+
+
+@dataclass(frozen=True)
+class PassiveSettings:
+    """The passive sweep's currents [A] and the criterion of the fixed passive setting."""
+
+    sweep_currents_A: tuple[float, ...]
+    fixed_criterion: str
 
 
 @dataclass(frozen=True)
@@ -343,6 +352,8 @@ class TemperatureSweepSettings:
 
 @dataclass(frozen=True)
 class SeatSettings(SeatRigSettings):
+    demand_definition: str = "shaped"
+    passive: PassiveSettings | None = None
     record_every: int = 1
     roads: Mapping[str, RoadSettings] = field(default_factory=dict)
     table_roads: tuple[str, ...] = ()
@@ -353,6 +364,28 @@ class SeatSettings(SeatRigSettings):
     @property
     def rig_settings(self) -> SeatRigSettings:
         return SeatRigSettings(**{f.name: getattr(self, f.name) for f in dataclasses.fields(SeatRigSettings)})
+
+
+@dataclass(frozen=True)
+class MonteCarloSettings:
+    """The repetitions over seeds (``monte_carlo``)."""
+
+    seeds: int
+    seeds_per_shard: int
+    batch_runs: int
+    parameter_inflation: str
+    confidence: float
+
+    @property
+    def shards(self) -> int:
+        """Number of shard jobs: ``ceil(seeds / seeds_per_shard)``."""
+        return -(-self.seeds // self.seeds_per_shard)
+
+    def shard_seeds(self, shard: int) -> list[int]:
+        """The seeds of shard ``shard`` (0-based)."""
+        if not 0 <= shard < self.shards:
+            raise ValueError(f"shard {shard} out of range: monte_carlo has {self.shards} shards")
+        return list(range(shard * self.seeds_per_shard, min(self.seeds, (shard + 1) * self.seeds_per_shard)))
 
 
 @dataclass(frozen=True)

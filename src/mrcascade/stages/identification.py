@@ -17,6 +17,7 @@ from ..identification.forward import (
     at_sample_time,
     forward_errors,
     free_run_by_test,
+    hidden_layer_seed_table,
     hidden_layer_table,
     identify_forward,
     model_data,
@@ -166,14 +167,16 @@ def hidden_layer_trial(input, output, params) -> None:
     """Train the forward network with ``params.n_hidden`` neurons (the paper's trial of q) at the model rate
     DAQ / ``params.decimate``; write its errors."""
     cfg, n_hidden, decimate = params.identification, int(params.n_hidden), int(params.decimate)
-    trial = {
-        **cfg,
-        "decimate": decimate,
-        "forward": {**cfg["forward"], "n_hidden": n_hidden, "free_run": params.free_run},
-    }
+    seed = getattr(params, "weight_seed", None)  # the repeated trial's seed; the study's own: forward.seed
+    forward = {**cfg["forward"], "n_hidden": n_hidden, "free_run": params.free_run}
+    if seed is not None:
+        forward["seed"] = int(seed)
+    trial = {**cfg, "decimate": decimate, "forward": forward}
     ident = identify_forward(read_parquet(input.data), from_mapping(ForwardTraining, trial, "identification"))
     errors = forward_errors(ident)
     errors.insert(0, "n_hidden", n_hidden)
+    if seed is not None:
+        errors.insert(0, "seed", int(seed))
     errors["model_rate_Hz"] = 1000.0 / decimate
     # wall times go to the log only: tables must be identical from run to run
     log.info("q = %d: one-step %.1f s, 3-input %.1f s, free-run %.1f s", n_hidden, ident.one_step.wall_time_s,
@@ -185,6 +188,15 @@ def hidden_layer_study(input, output, params) -> None:
     """One row per hidden-layer size (:func:`~mrcascade.identification.forward.hidden_layer_table`)."""
     table = hidden_layer_table(pd.concat([pd.read_csv(p) for p in input], ignore_index=True))
     log.info("selected on validation: q = %d", int(table.loc[table["selected"], "n_hidden"].iloc[0]))
+    write_table(table, output.csv)
+
+
+def hidden_layer_seeds(input, output, params) -> None:
+    """The hidden-layer trial over initial-weight seeds, one row per size
+    (:func:`~mrcascade.identification.forward.hidden_layer_seed_table`)."""
+    trials = pd.concat([pd.read_csv(p) for p in input], ignore_index=True)
+    table = hidden_layer_seed_table(trials)
+    log.info("sizes selected on validation, per seed:\n%s", table[["n_hidden", "seeds_selected"]].to_string())
     write_table(table, output.csv)
 
 

@@ -6,9 +6,12 @@ from __future__ import annotations
 import logging
 from pathlib import Path
 
+import pandas as pd
+
 from .. import claims as claims_mod
 from ..comparison import paper_comparison, read_comparison_map
 from ..report import write_replication_summary
+from ..seeds import SeedTables
 from ..tables import read_reference_values, write_markdown, write_table
 
 log = logging.getLogger(__name__)
@@ -32,9 +35,10 @@ def comparison(input, output, params) -> None:
 
 def claims(input, output, params) -> None:
     """Every qualitative claim of the paper with our verdict (``input.spec``, ``resources/claims.csv``, says how
-    to check it)."""
+    to check it), seed by seed where the seeds (``input.monte_carlo``) repeat its tables."""
     folder = one_folder(list(input.tables), "the claims' tables")
-    table = claims_mod.evaluate_claims(claims_mod.read_claims_spec(input.spec), folder)
+    seeds = SeedTables(pd.read_csv(input.monte_carlo), tuple(params.table_roads))
+    table = claims_mod.evaluate_claims(claims_mod.read_claims_spec(input.spec), folder, seeds, float(params.confidence))
     counts = table["verdict"].value_counts()
     log.info("claims: %s", ", ".join(f"{int(counts.get(v, 0))} {v}" for v in claims_mod.VERDICTS))
     write_table(table, output.table)

@@ -9,7 +9,7 @@ from pathlib import Path
 import pandas as pd
 
 from ..control.analysis import pole_table, rate_table
-from ..control.rates import model_rate_factor
+from ..control.rates import gains_at_rate, model_rate_factor
 from ..control.section4 import TrackingSetup, five_frequency_study, table2_study
 from ..control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from ..data import atomic_write
@@ -34,17 +34,20 @@ log = logging.getLogger(__name__)
 
 def controller_analysis(input, output, params) -> None:
     """Poles of every variant of the triple-step law, and the sampled law at several rates, on the linear
-    block (``input.linear``)."""
+    block (``input.linear``): the paper's gains, and the 1 kHz cascade's gains mapped from them."""
     plant = PlantModel.from_second_order(load_linear_block(input.linear))
     gains = TripleStepGains.from_mapping(params.gains)
-    write_table(pole_table(plant, gains), output.poles)
-    study = from_mapping(RateStudySettings, params.rate_study, "control.rate_study")
     law = from_mapping(LawSettings, params.law, "control.law")
-    rate = rate_table(
-        plant, gains, list(study.rates_Hz), amplitude_N=study.reference_amplitude_N,
-        frequency_Hz=study.reference_frequency_Hz, duration_s=study.duration_s, settle_s=study.settle_s,
-        form=law.form, output_gain=law.output_gain,
-    )  # fmt: skip
+    own_rate = float(params.lower_levels["cascade_1kHz"]["rate_Hz"])
+    mapped = gains_at_rate(gains, law.form, float(params.rate_Hz), own_rate)
+    write_table(pole_table(plant, gains, {"cascade_1kHz": mapped}), output.poles)
+    study = from_mapping(RateStudySettings, params.rate_study, "control.rate_study")
+    kwargs = {"amplitude_N": study.reference_amplitude_N, "frequency_Hz": study.reference_frequency_Hz,
+              "duration_s": study.duration_s, "settle_s": study.settle_s, "form": law.form,
+              "output_gain": law.output_gain}  # fmt: skip
+    rate = pd.concat([rate_table(plant, gains, list(study.rates_Hz), **kwargs),
+                      rate_table(plant, mapped, list(study.rates_Hz), design="cascade_1kHz", **kwargs)],
+                     ignore_index=True)  # fmt: skip
     log.info("rate study:\n%s", rate.to_string())
     write_table(rate, output.rate)
 

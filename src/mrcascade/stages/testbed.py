@@ -15,6 +15,7 @@ from ..testbed import params as testbed_params
 from ..testbed.calibration import CalibrationSettings, calibrate
 from ..testbed.characteristics import testbed_characteristics
 from ..testbed.rig import Testbed
+from ..testbed.uncertainty import calibration_uncertainty
 
 log = logging.getLogger(__name__)
 
@@ -96,3 +97,16 @@ def characteristics(input, output, params) -> None:
         testbed, heating, read_parquet(input.room), cfg, read_reference_values(input.reference)
     )
     write_table(table, output.csv)
+
+
+def uncertainty(input, output, params) -> None:
+    """The calibrated damper parameters' covariance on the calibration files (``input.files``) at the calibrated
+    testbed (``input.testbed``): the file the Monte Carlo draws testbeds from, and its table."""
+    testbed = Testbed.load(input.testbed)
+    data = read_measured_files(list(input.files))
+    result = calibration_uncertainty(testbed, data, CalibrationSettings.from_mapping(params.calibration),
+                                     params.inflation)  # fmt: skip
+    log.info("calibration uncertainty: inflation %.3g (lag-one autocorrelation %.4f of %d residuals), held %s",
+             result.inflation, result.residual_lag1, result.samples, result.held)  # fmt: skip
+    result.save(output.uncertainty)
+    write_table(result.table(testbed.damper), output.table)

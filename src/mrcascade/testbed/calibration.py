@@ -169,7 +169,7 @@ def fit_table(testbed: Testbed, data: DamperData, excitations: list[Excitation])
     return pd.DataFrame(rows), pd.concat(fits, ignore_index=True)
 
 
-def _residual_weights(excitations: list[Excitation], measured: np.ndarray) -> np.ndarray:
+def residual_weights(excitations: list[Excitation], measured: np.ndarray) -> np.ndarray:
     lengths = [len(e.time_s) for e in excitations]
     pieces = np.split(measured, np.cumsum(lengths)[:-1])
     return np.concatenate([np.full(n, 1.0 / (math.sqrt(n) * rms(f))) for n, f in zip(lengths, pieces, strict=True)])
@@ -195,7 +195,7 @@ def fit_from(
     for n in names:
         if n not in LINEAR_PARAMETERS and p0[n] <= 0:
             raise ValueError(f"testbed.damper.{n}: start value must be positive to be fitted in log space")
-    weights = _residual_weights(excitations, measured)
+    weights = residual_weights(excitations, measured)
 
     def unpack(theta: np.ndarray) -> DamperParams:
         values = dict(p0)

@@ -12,6 +12,7 @@ from .registry import (
     ControllerContext,
     LowerLevel,
     controller,
+    keyed_call,
     lower_current,
     lower_demand,
     lower_start,
@@ -24,13 +25,14 @@ from .registry import (
 
 # The built-in controllers register themselves on import, in this order (the order of the tables' rows).
 # isort: off
-from . import passive, olc_im, cascade, heaviside, inverse_pi  # noqa: F401
+from . import passive, olc_im, cascade, heaviside, inverse_pi, cascade_1khz  # noqa: F401
 # isort: on
 
 __all__ = [
     "ControllerContext",
     "LowerLevel",
     "controller",
+    "keyed_call",
     "lower_current",
     "lower_demand",
     "lower_start",

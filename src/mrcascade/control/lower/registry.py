@@ -14,13 +14,22 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import types
+from numba import typeof, types
 from numba.extending import overload
 
 from .. import kernels as kn
 
-__all__ = ["ControllerContext", "LowerLevel", "controller", "register", "registered", "style", "tracking_controllers",
-           "unregister"]  # fmt: skip
+__all__ = [
+    "ControllerContext",
+    "LowerLevel",
+    "controller",
+    "keyed_call",
+    "register",
+    "registered",
+    "style",
+    "tracking_controllers",
+    "unregister",
+]
 
 
 @dataclass(frozen=True)
@@ -83,6 +92,10 @@ class LowerLevel:
     initial_current : callable, optional
         ``initial_current(context) -> float``: the current the damper has settled at before a run [A];
         by default the lowest admissible current.
+    law : callable, optional
+        ``law(context) -> TripleStepLaw``: the law at the controller's own rate, whose ``dt`` is its control
+        period (a whole number of the loop's steps) and whose poles the loop's observer follows; by default
+        ``context.law`` (the loop's rate).
     color, linestyle : str
         Its line style in figures (matplotlib; no color: the next of the color cycle).
     """
@@ -98,6 +111,7 @@ class LowerLevel:
     uses_inverse: bool = True
     uses_reference_derivatives: bool = False
     initial_current: Callable[[ControllerContext], float] | None = None
+    law: Callable[[ControllerContext], object] | None = None
     color: str | None = None
     linestyle: str = "-"
     key: str = ""
@@ -107,6 +121,10 @@ class LowerLevel:
         if p.ndim != 1 or not np.all(np.isfinite(p)):
             raise ValueError(f"controller {self.name}: parameters must be a finite 1-D vector, got {p!r}")
         return p if p.size else np.zeros(1)  # numba needs one element to type the array
+
+    def control_law(self, context: ControllerContext):
+        """The law at the controller's rate (:attr:`law`; ``context.law`` by default)."""
+        return context.law if self.law is None else self.law(context)
 
     def start_current(self, context: ControllerContext) -> float:
         """The current before the first control step [A] (:attr:`initial_current`)."""
@@ -124,7 +142,7 @@ def register(entry: LowerLevel) -> LowerLevel:
     if entry.name in _REGISTRY:
         raise ValueError(f"a controller named {entry.name!r} is registered already")
     modules = {inspect.getmodule(f.py_func) for f in (entry.start, entry.demand, entry.current)}
-    modules.add(inspect.getmodule(entry.parameters))
+    modules.update(inspect.getmodule(f) for f in (entry.parameters, entry.law) if f is not None)
     source = "".join(
         inspect.getsource(m) for m in sorted((m for m in modules if m is not None), key=lambda m: m.__name__)
     )
@@ -231,3 +249,25 @@ def _current(key, p, s, u, sig, diag, Wi1, bi1, wi2, bi2):
         return fn(p, s, u, sig, diag, Wi1, bi1, wi2, bi2)
 
     return impl
+
+
+# --------------------------------------------------------------------------- calling a loop with a key
+
+_ENTRY_POINTS: dict[tuple, object] = {}
+
+
+def keyed_call(dispatcher, key: str, *args):
+    """``dispatcher(key, *args)`` for a loop that takes a controller's key as a compile-time string, without
+    numba's per-call retyping of the key (a fifth of a second per call): the compiled entry point of the
+    specialisation for ``key`` and the argument types is looked up once and called directly."""
+    types_ = tuple(typeof(a) for a in args)
+    entry = _ENTRY_POINTS.get((dispatcher, key, types_))
+    if entry is None:
+        dispatcher(key, *args)  # compiles, or loads from the cache, the specialisation
+        literal = types.literal(key)
+        for sig, cres in dispatcher.overloads.items():
+            if sig[0] == literal and tuple(sig[1:]) == types_:
+                _ENTRY_POINTS[(dispatcher, key, types_)] = cres.entry_point
+                return None
+        raise RuntimeError(f"no compiled specialisation of {dispatcher} for {key!r}")  # pragma: no cover
+    return entry(key, *args)
