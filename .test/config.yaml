@@ -51,3 +51,8 @@ seat:
     bump30: {duration_s: 2.5}
   temperature_sweep:
     steps: 3
+  passive:
+    sweep_currents_A: [0.0, 0.3, 1.0]
+monte_carlo:
+  seeds: 3                    # two shards: the gather reads more than one
+  seeds_per_shard: 2

@@ -35,6 +35,16 @@ def test_default_and_reduced_configs_are_valid(default_config):
         (("seat", "temperature_sweep", "road"), "gravel", "seat.temperature_sweep.road", "not in seat.roads"),
         (("seat", "roads", "sine", "settle_s"), 7.0, "seat.roads.sine.settle_s", "below its duration_s"),
         (("seat", "rig", "mass_kg"), -80.0, "seat.rig.mass_kg", "minimum"),
+        (("seat", "sensors"), "perfect", "seat.sensors", "is not one of"),
+        (("seat", "demand_definition"), "smoothed", "seat.demand_definition", "is not one of"),
+        (("seat", "passive", "sweep_currents_A"), [0.0, 1.5], "seat.passive.sweep_currents_A", "current_range_A"),
+        (("seat", "passive", "fixed_criterion"), "lowest_stroke", "seat.passive.fixed_criterion", "is not one of"),
+        (("monte_carlo", "seeds"), 0, "monte_carlo.seeds", "minimum"),
+        (("monte_carlo", "confidence"), 1.0, "monte_carlo.confidence", "maximum"),
+        (("monte_carlo", "parameter_inflation"), "double", "monte_carlo.parameter_inflation", "is not one of"),
+        (("control", "lower_levels", "cascade_1kHz", "rate_Hz"), 3000.0, "control.lower_levels.cascade_1kHz.rate_Hz",
+         "whole"),
+        (("identification", "hidden_study", "seeds"), [1, 1], "identification.hidden_study.seeds", "non-unique"),
     ],
 )
 def test_bad_values_name_their_key(config, path, value, key, words):

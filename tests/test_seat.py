@@ -19,7 +19,9 @@ from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.inverse import INVERSE_INPUTS, INVERSE_OUTPUT
 from mrcascade.identification.linear_block import SecondOrder
 from mrcascade.identification.scaling import MinMaxScaler
-from mrcascade.seat.rig import SeatRig, simulate_rig
+from mrcascade.seat.experiments import run_measures
+from mrcascade.seat.passive import passive_choice
+from mrcascade.seat.rig import RigResponse, SeatRig, simulate_rig
 from mrcascade.seat.sensors import DaqChain
 from mrcascade.seat.vehicle import BaseMotion, QuarterVehicle, cab_floor_motion
 from mrcascade.testbed import kernel as tk
@@ -247,3 +249,34 @@ def test_one_band_limits_the_demand_and_gives_the_edge_currents(default_config, 
     np.testing.assert_array_equal(i[above], np.where(hi >= lo, 1.0, 0.0)[above])
     inside = ~(below | above)
     assert np.all((i[inside] >= 0.0) & (i[inside] <= 1.0))
+
+
+def test_the_passive_baselines_follow_their_stated_criteria():
+    rows = []
+    wk = {("room", "sine"): [2.3, 2.0, 2.1], ("room", "bump30"): [0.8, 1.5, 1.6],
+          ("hot", "sine"): [2.8, 2.1, 2.0], ("hot", "bump30"): [0.6, 1.2, 1.5]}  # fmt: skip
+    for (condition, road), values in wk.items():
+        for i, v in zip((0.0, 0.5, 1.0), values, strict=True):
+            rows.append({"condition": condition, "road": road, "current_A": i, "wk_rms_accel_m_s2": v})
+    sweep = pd.DataFrame(rows)
+    room, out = passive_choice(sweep, "room_mean_wk_rms")
+    assert room.fixed_A == 0.0  # room means 1.55, 1.75, 1.85
+    assert room.best_A == {("room", "sine"): 0.5, ("room", "bump30"): 0.0, ("hot", "sine"): 1.0, ("hot", "bump30"): 0.0}
+    assert out["fixed_setting"].sum() == 4 and out["best_for_road"].sum() == 4
+    both, _ = passive_choice(sweep, "mean_wk_rms")
+    assert both.fixed_A == 0.0  # means over both temperatures 1.625, 1.7, 1.8
+    with pytest.raises(ValueError, match=r"seat\.passive\.fixed_criterion must be one of"):
+        passive_choice(sweep, "best_looking")
+
+
+def test_the_tracking_error_is_reported_against_every_demand_and_the_headline_names_one():
+    n, t = 200, np.arange(200) * 1e-3
+    force = np.zeros((1, n))
+    signals = {"f_smc": np.full((1, n), 3000.0), "f_proj": np.full((1, n), 2000.0), "f_des": np.full((1, n), 1000.0),
+               "force": force, "a_s": np.zeros((1, n)), "stroke": np.zeros((1, n)), "piston_v": np.zeros((1, n)),
+               "temperature": np.full((1, n), 25.0)}  # fmt: skip
+    resp = RigResponse(t, signals, np.zeros((1, n)), np.zeros((1, n)))
+    for headline, want in (("raw", 3.0), ("projected", 2.0), ("shaped", 1.0)):
+        (row,) = run_measures(resp, 0.05, headline)
+        assert (row["max_error_raw_kN"], row["max_error_projected_kN"], row["max_error_shaped_kN"]) == (3.0, 2.0, 1.0)
+        assert row["max_error_kN"] == want and row["mse_kN2"] == want * want

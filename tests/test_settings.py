@@ -49,7 +49,8 @@ def test_a_view_holds_exactly_the_keys_of_a_rules_params(default_config):
     assert loop == LoopSettings(True, (0.0, 1.0), 2.0)
     # a rule may carry a part of a section: the seat rules leave out the figures' roads
     seat = from_mapping(SeatSettings, {k: v for k, v in default_config["seat"].items() if "fig" not in k}, "seat")
-    assert seat.fig16_road == "" and seat.rig_settings.passive_current_A == default_config["seat"]["passive_current_A"]
+    assert seat.fig16_road == "" and seat.rig_settings.sensors == default_config["seat"]["sensors"] == "measured"
+    assert seat.passive.sweep_currents_A == tuple(default_config["seat"]["passive"]["sweep_currents_A"])
 
 
 def test_plain_params_round_trip(default_config):

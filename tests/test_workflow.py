@@ -153,6 +153,15 @@ EXPECTED = [
     "results/experiments/seat.parquet",
     *(f"paper_figs/fig{k}.{ext}" for k in (14, 15, 16, 17) for ext in ("pdf", "png")),
     "results/recordings/seat_experiments.rrd",
+    "results/tables/passive_sweep.csv",
+    "results/figures/passive_sweep.png",
+    "results/experiments/seat_nominal.csv",
+    "results/testbed/calibration_uncertainty.json",
+    "results/tables/calibration_uncertainty.csv",
+    "results/monte_carlo/shard_0.parquet",
+    "results/monte_carlo/shard_1.parquet",  # .test/config.yaml: 3 seeds, 2 per shard
+    "results/tables/monte_carlo.csv",
+    "results/figures/monte_carlo.png",
     "results/tables/paper_comparison.csv",
     "results/tables/paper_comparison.md",
     "results/figures/paper_comparison.png",
@@ -312,11 +321,23 @@ def test_tables_have_the_promised_columns(run):
         assert t["road"].tolist() == ["sine", "random"]
         assert t["paper_max_error_kN"].notna().all() and (t["max_error_kN"] > 0).all()
     comfort = pd.read_csv(run / "results/tables/ride_comfort.csv")
-    assert len(comfort) == 2 * 4 * len(registered()) and list(comfort["controller"].unique()) == registered()
+    controllers_seat = [*registered(), "passive_best"]  # every controller, and the passive seat at its best current
+    assert len(comfort) == 2 * 4 * len(controllers_seat) and list(comfort["controller"].unique()) == controllers_seat
     assert (comfort["wk_rms_accel_m_s2"] > 0).all() and (comfort["piston_speed_max_m_s"] > 0).all()
     claims = pd.read_csv(run / "results/tables/claims.csv").set_index("id")
     seat = claims[claims.index.str.startswith("seat_")]
-    assert len(seat) == 8 and set(seat["verdict"]) <= {"holds", "does not hold"}
+    assert len(seat) == 10 and set(seat["verdict"]) <= {"holds", "does not hold", "undecided"}
+    assert (seat["seeds"] == 3).all() and seat["seeds_holding"].between(0, 3).all()
+    assert (seat["ci_low"] <= seat["seeds_holding"] / 3).all() and (seat["seeds_holding"] / 3 <= seat["ci_high"]).all()
+    mc = pd.read_csv(run / "results/tables/monte_carlo.csv")
+    assert sorted(mc["seed"].unique()) == [0, 1, 2]
+    assert set(mc["study"]) == {"table2", "five_frequency", "seat", "temperature_sweep"}
+    t3 = pd.read_csv(run / "results/tables/table3.csv")
+    for m in ("max_error_kN", "mse_kN2", "mse_raw_kN2", "mse_projected_kN2", "mse_shaped_kN2"):
+        assert (t3[f"{m}_p05"] <= t3[f"{m}_median"]).all() and (t3[f"{m}_median"] <= t3[f"{m}_p95"]).all()
+    assert (t3["mse_kN2"] == t3["mse_shaped_kN2"]).all()  # the headline is seat.demand_definition: shaped
+    passive = pd.read_csv(run / "results/tables/passive_sweep.csv")
+    assert sorted(passive["current_A"].unique()) == [0.0, 0.3, 1.0] and passive["fixed_setting"].sum() == 8
     sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
     assert len(sweep) == len(tracking_controllers()) * 3 and sweep["temperature_C"].iloc[0] == 25.0
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
@@ -325,24 +346,27 @@ def test_tables_have_the_promised_columns(run):
     absent = comparison.set_index("id").loc["table1_speed_f0.16"]  # not in the reduced protocol
     assert np.isnan(absent["ours"]) and not absent["within_tolerance"]
     t2_cell = comparison.set_index("id").loc["table2_fig11_max_error", "ours"]
-    assert t2_cell == pytest.approx(t2.loc[0, "max_error_kN"], rel=1e-5)
+    assert t2_cell == pytest.approx(t2.loc[0, "max_error_kN_median"], rel=1e-5)  # the median over the seeds
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
 
 
+# every Section 4 simulation and seat experiment is repeated over the seeds, and Tables 2-6 carry their statistics
+MONTE_CARLO_RULES = {"monte_carlo_shard", "monte_carlo", "seed_tables", "fig_monte_carlo"}
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
-    "table_markdown",
+    "table_markdown", *MONTE_CARLO_RULES,
 }  # fmt: skip
 REPORT_RULES = {"paper_comparison", "fig_paper_comparison", "claims", "replication_summary", "table_markdown"}
 SEAT_RULES = {
-    "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
-    "record_seat", *REPORT_RULES,
+    "passive_sweep", "fig_passive_sweep", "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16",
+    "fig17", "fig_temperature_sweep", "record_seat", *MONTE_CARLO_RULES, *REPORT_RULES,
 }  # fmt: skip
 FIGURE_RULES = {
     "fig02", "calibration_fit_figure", "fig05", "fig06", "fig07", "fig09", "fig_hidden_layer", "fig11", "fig12",
     "fig_five_frequency", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep", "fig_paper_comparison",
+    "fig_monte_carlo", "fig_passive_sweep",
 }  # fmt: skip
 
 
@@ -406,7 +430,10 @@ FIGURE_RULES = {
                 "table_markdown",
                 "claims",
                 "replication_summary",
-            },  # the baseline claims read the five-frequency table
+                *MONTE_CARLO_RULES,
+                "paper_comparison",
+                "fig_paper_comparison",
+            },  # the seeds repeat the five-frequency study; the baseline claims read its table
             {"five_frequency_study"},
         ),
         (

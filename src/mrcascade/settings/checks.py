@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from ..control.rates import model_rate_factor
+from ..control.rates import model_rate_factor, steps_per_period
 from .builder import SettingsError
 
 
@@ -98,6 +98,11 @@ def check_seat(s) -> None:
             raise SettingsError(f"config key seat.roads.{name}: a {road.kind} road needs {missing}")
         if road.settle_s >= road.duration_s:
             raise SettingsError(f"config key seat.roads.{name}.settle_s: must be below its duration_s")
+    lo, hi = s.simulation.current_range_A
+    outside = [i for i in seat.passive.sweep_currents_A if not lo <= i <= hi]
+    if outside:
+        raise SettingsError(f"config key seat.passive.sweep_currents_A: {outside} outside simulation.current_range_A "
+                            f"[{lo:g}, {hi:g}] A")  # fmt: skip
 
 
 def check_rates(s) -> None:
@@ -106,6 +111,23 @@ def check_rates(s) -> None:
     except ValueError as err:
         raise SettingsError(f"config key control.rate_Hz: {err} (model sample time = identification.decimate / "
                             "testbed.sensors.rate_Hz)") from None  # fmt: skip
+    step = 1.0 / s.control.rate_Hz
+    for name, cfg in s.control.lower_levels.items():
+        if "rate_Hz" not in cfg:
+            continue
+        key = f"control.lower_levels.{name}.rate_Hz"
+        try:
+            n = steps_per_period(1.0 / float(cfg["rate_Hz"]), step, key)
+        except ValueError:
+            raise SettingsError(f"config key {key}: {cfg['rate_Hz']:g} Hz is not a whole number of control.rate_Hz "
+                                f"steps ({s.control.rate_Hz:g} Hz)") from None  # fmt: skip
+        periods = {
+            "the model period": s.model_sample_time_s / step,
+            "the DAQ period": s.control.rate_Hz / s.daq_rate_Hz,
+        }
+        bad = [what for what, m in periods.items() if abs(m / n - round(m / n)) > 1e-9]
+        if bad:
+            raise SettingsError(f"config key {key}: {' and '.join(bad)} must be a whole number of its periods")
     if not math.isfinite(s.model_sample_time_s):
         raise SettingsError("config key identification.decimate: the model sample time is not finite")
 
