@@ -266,28 +266,82 @@ seat:
     steps: 6                 # temperatures from ambient to the hot state, evenly spaced [-]
 
 recordings:
-  # Views of the blueprint embedded in every .rrd file: title -> channels.
-  views:
-    "Force (N)": [force_N, force_true_N, force_damper_N]
-    "Displacement (m)": [displacement_m, displacement_true_m]
-    "Velocity (m/s)": [velocity_m_s, velocity_true_m_s]
-    "Current (A)": [current_cmd_A, current_eff_A]
-    "Temperature (degC)": [temperature_C]
-  identification_views:      # views of the identification recordings (channels absent from a file are skipped)
-    "Force (N)": [force_N, one_step_N, free_run_N, static_N, hammerstein_N, desired_N]
-    "Current (A)": [current_A, current_true_A, current_cmd_A]
-    "Piston": [displacement_m, velocity_m_s]
-  seat_views:                # views of the seat-experiment recordings
-    "Road (m)": [road_m, base_displacement_m, seat_displacement_m, stroke_m]
-    "Seat acceleration (m/s^2)": [seat_acceleration_m_s2]
-    "Force (N)": [force_desired_N, force_smc_N, force_N, force_meas_N]
-    "Current (A)": [current_cmd_A, current_eff_A]
-    "Temperature (degC)": [temperature_C]
-    "Piston velocity (m/s)": [piston_velocity_m_s]
-  simulation_views:          # views of the simulation recordings
-    "Force (N)": [force_ref_N, force_N, force_meas_N, band_low_N, band_high_N]
-    "Error (N)": [error_N]
-    "Law (N)": [u0_N, u1_N, u2_N, u_N, static_force_N]
-    "Current (A)": [current_A]
-    "States": [x1_hat_Ns2, x2_hat_Ns]
-    "Piston": [displacement_m, velocity_m_s]
+  # The unit of every column a recording may plot or show (column -> unit).  A numeric column of a recorded
+  # file that is not named here stops its record_* rule: a unit is never guessed, and a view never mixes two.
+  units:
+    force_N: N
+    force_true_N: N
+    force_damper_N: N
+    force_meas_N: N
+    force_ref_N: N
+    force_desired_N: N
+    force_smc_N: N
+    desired_N: N
+    one_step_N: N
+    free_run_N: N
+    static_N: N
+    hammerstein_N: N
+    band_low_N: N
+    band_high_N: N
+    error_N: N
+    u0_N: N
+    u1_N: N
+    u2_N: N
+    u_N: N
+    static_force_N: N
+    x1_hat_Ns2: "N·s²"
+    x2_hat_Ns: "N·s"
+    displacement_m: m
+    displacement_true_m: m
+    road_m: m
+    base_displacement_m: m
+    seat_displacement_m: m
+    stroke_m: m
+    amplitude_m: m
+    velocity_m_s: m/s
+    velocity_true_m_s: m/s
+    base_velocity_m_s: m/s
+    seat_velocity_m_s: m/s
+    piston_velocity_m_s: m/s
+    sigma_m_s: m/s
+    seat_acceleration_m_s2: "m/s²"
+    smc_gain_m_s2: "m/s²"
+    current_A: A
+    current_cmd_A: A
+    current_eff_A: A
+    current_true_A: A
+    current_level_A: A
+    temperature_C: "°C"
+    frequency_Hz: Hz
+  # Test conditions: a listed column that is constant within every test of a file is shown as text in the
+  # test's tab instead of being plotted (a listed column that varies, e.g. the inverse model's current_A, is a
+  # channel like any other).
+  conditions: [condition, kind, frequency_Hz, amplitude_m, current_level_A, current_A]
+  # The views of each kind of recording, in order: title -> channels, one unit per view (the unit is added to
+  # the title).  Each scenario tab holds these views with every run of the scenario; a channel of a file that
+  # no view names gets a view of its own, hidden at first.  See docs/recording.md.
+  views:                     # the data sets (room, hot, heating)
+    Force: [force_N, force_true_N, force_damper_N]
+    Displacement: [displacement_m, displacement_true_m]
+    Velocity: [velocity_m_s, velocity_true_m_s]
+    Current: [current_cmd_A, current_eff_A]
+    Temperature: [temperature_C]
+  identification_views:      # the models against the data (forward, ablation, hammerstein, inverse)
+    Force: [force_N, desired_N, one_step_N, free_run_N, static_N, hammerstein_N]
+    Current: [current_A, current_true_A]
+    Displacement: [displacement_m]
+    Velocity: [velocity_m_s]
+  simulation_views:          # the Section 4 simulations (Figs. 11-12, the five-frequency study)
+    Force: [force_N, force_ref_N, band_low_N, band_high_N]
+    Tracking error: [error_N]
+    Current: [current_A]
+    Control force u: [u_N]
+    Piston displacement: [displacement_m]
+    Piston velocity: [velocity_m_s]
+  seat_views:                # the seat experiments (Section 5)
+    Seat and road displacement: [seat_displacement_m, road_m, base_displacement_m]
+    Seat acceleration: [seat_acceleration_m_s2]
+    Force: [force_N, force_desired_N]
+    Current: [current_eff_A, current_cmd_A]
+    Stroke: [stroke_m]
+    Temperature: [temperature_C]

@@ -24,8 +24,11 @@ import pytest
 from mrcascade.control.lower import registered, tracking_controllers
 from mrcascade.data import read_parquet
 from mrcascade.recording import read_recording
+from mrcascade.recording_blueprint import read_layout
+from mrcascade.recording_layout import leaf_tabs
 
 from .conftest import ROOT
+from .test_recording import assert_readable, leaves
 
 pytestmark = pytest.mark.workflow
 
@@ -246,8 +249,9 @@ RECORDINGS = [  # recording, the results file it is made from, the config key of
 @pytest.mark.parametrize(("name", "source", "views_key"), RECORDINGS, ids=[r[0] for r in RECORDINGS])
 def test_every_recording_verifies_and_holds_its_results_file(run, default_config, name, source, views_key):
     """Every series of the recording equals its column of the results file (every n-th sample where the
-    recording is thinned), every run is recorded with every channel its views name, and ``rerun rrd
-    verify`` accepts the file."""
+    recording is thinned), every run is recorded with every numeric column but the test conditions (static
+    values instead), ``rerun rrd verify`` accepts the file, and its blueprint has one tab per scenario whose
+    views each show one unit, the configured ones visible."""
     import rerun as rr
 
     rec = run / f"results/recordings/{name}.rrd"
@@ -256,13 +260,16 @@ def test_every_recording_verifies_and_holds_its_results_file(run, default_config
     assert verify.returncode == 0, verify.stderr
     frame = pd.read_parquet(run / source)
     series = read_recording(rec)
-    viewed = {c for cols in default_config["recordings"][views_key].values() for c in cols} & set(frame.columns)
-    assert viewed
+    cfg = default_config["recordings"]
+    constant = frame.groupby("test_id")[[c for c in cfg["conditions"] if c in frame.columns]].nunique() <= 1
+    conditions = [c for c in constant.columns if constant[c].all()]
+    numeric = [c for c in frame.columns
+               if c not in ("test_id", "time_s", *conditions) and pd.api.types.is_numeric_dtype(frame[c])]  # fmt: skip
     checked = 0
     for test_id, rows in frame.groupby("test_id", sort=False):
         entity = f"/{rr.escape_entity_path_part(str(test_id))}"
         channels = {key.rsplit("/", 1)[1]: tv for key, tv in series.items() if key.rsplit("/", 1)[0] == entity}
-        assert viewed <= set(channels), f"{name}: {test_id} lacks {sorted(viewed - set(channels))}"
+        assert set(channels) == {c for c in numeric if rows[c].notna().any()}, f"{name}: {test_id}"
         for channel, (t, v) in channels.items():
             step = round(len(rows) / len(t))
             col = rows[channel].to_numpy(dtype=float)[::step]
@@ -271,6 +278,11 @@ def test_every_recording_verifies_and_holds_its_results_file(run, default_config
             checked += 1
     assert len({k.rsplit("/", 1)[0] for k in series}) == frame["test_id"].nunique()
     assert checked >= frame["test_id"].nunique()
+    tree = assert_readable(rec, cfg["units"])
+    assert len(leaves(tree)) == len({str(t).rpartition("/")[0] or str(t) for t in frame["test_id"].unique()})
+    for tab in leaf_tabs(read_layout(rec)[1]):
+        visible = [v["quantity"] for v in tab["views"] if v["visible"]]
+        assert visible and set(visible) <= set(cfg[views_key]), f"{name}: {tab['scenario']}"
 
 
 def test_tables_have_the_promised_columns(run):
@@ -399,8 +411,14 @@ FIGURE_RULES = {
         ),
         (
             "simulation:\n  five_frequency:\n    cycles: 5\n",
-            {"five_frequency_study", "fig_five_frequency", "record_simulation", "table_markdown", "claims",
-             "replication_summary"},  # the baseline claims read the five-frequency table
+            {
+                "five_frequency_study",
+                "fig_five_frequency",
+                "record_simulation",
+                "table_markdown",
+                "claims",
+                "replication_summary",
+            },  # the baseline claims read the five-frequency table
             {"five_frequency_study"},
         ),
         (

@@ -1,19 +1,22 @@
 """Rerun recordings (``.rrd``) of experiment time series.
 
 A recording holds one scalar series per (test, channel) pair at the entity path
-``/{test_id}/{channel}`` on a duration timeline ``"time"``, with an embedded default blueprint of one
-time-series view per channel group (:func:`write_recording`); :func:`read_recording` reads the series
-back.  Written against rerun-sdk 0.41.
+``/{test_id}/{channel}`` on a duration timeline ``"time"``, the test conditions as static values and text,
+and an embedded default blueprint of one tab per scenario with one view per quantity
+(:func:`write_recording`; :mod:`.recording_layout`, :mod:`.recording_blueprint`); :func:`read_recording`
+reads the series back.  Written against rerun-sdk 0.41.
 
 See ``docs/recording.md`` for the layout and the order of the rerun-sdk calls.
 """
 
 from __future__ import annotations
 
+import contextlib
+import json
 import os
 import tempfile
 import uuid
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -25,6 +28,8 @@ import rerun.blueprint as rrb
 from rerun.chunk import RrdReader
 
 from .data import remove_stale_temporaries
+from .recording_blueprint import LAYOUT_PROPERTY, blueprint_of
+from .recording_layout import build_layout, leaf_tabs, notes_markdown
 
 __all__ = ["TIMELINE", "read_recording", "write_recording"]
 
@@ -32,7 +37,6 @@ TIMELINE = "time"
 """Name of the duration timeline every series is logged on."""
 
 _SCALARS_COMPONENT = "Scalars:scalars"
-_OTHER_VIEW = "Other"
 # Namespace for the deterministic recording id (uuid5 of the application id).
 _RECORDING_ID_NAMESPACE = uuid.uuid5(uuid.NAMESPACE_URL, "mrcascade/recording")
 
@@ -47,7 +51,9 @@ def write_recording(
     path: str | os.PathLike[str],
     *,
     application_id: str,
-    views: Mapping[str, Sequence[str]],
+    units: Mapping[str, str],
+    views: Mapping[str, Sequence[str]] | None = None,
+    conditions: Sequence[str] = (),
     group_column: str = "test_id",
     time_column: str = "time_s",
 ) -> Path:
@@ -55,9 +61,11 @@ def write_recording(
 
     Every numeric channel column of every test becomes one scalar series at
     the entity path ``/{test_id}/{channel}`` on the duration timeline
-    ``"time"``. A default blueprint is embedded in the file: one
-    time-series view per entry of `views` (stacked vertically) plus an
-    ``"Other"`` view holding the channels not named in any view.
+    ``"time"``. A default blueprint is embedded in the file: one tab per
+    scenario (the test id without its last ``/`` part), in each one
+    time-series view per entry of `views` with every run of the scenario,
+    a hidden view per channel no view names, and a notes panel with the
+    test conditions (:func:`mrcascade.recording_layout.build_layout`).
 
     Parameters
     ----------
@@ -68,9 +76,9 @@ def write_recording(
         its own unit, e.g. ``force_N`` (N), ``displacement_m`` (m),
         ``velocity_m_s`` (m/s), ``current_cmd_A`` (A), ``temperature_C``
         (degC). Values are stored as float64 without conversion.
-        Non-numeric columns are ignored. Within a test, NaN samples of a
-        channel are dropped for that channel only, and a channel that is
-        all-NaN is not recorded at all.
+        Non-numeric columns are ignored unless they are `conditions`. Within
+        a test, NaN samples of a channel are dropped for that channel only,
+        and a channel that is all-NaN is not recorded at all.
     path : str or os.PathLike
         Destination file, conventionally ``*.rrd``. The parent folder is
         created if missing. The file is written to a temporary file in the
@@ -81,10 +89,18 @@ def write_recording(
         with it. The recording id is derived from it deterministically
         (UUID5), so two files written with the same application id are
         treated by the viewer as parts of the same recording.
-    views : Mapping[str, Sequence[str]]
-        View title -> channel column names shown in that view, e.g.
-        ``{"Force (N)": ["force_N", "force_true_N"]}``. Every view shows the
-        named channels of all tests.
+    units : Mapping[str, str]
+        Channel -> unit, e.g. ``{"force_N": "N"}``; every channel needs one,
+        and a view never mixes two.
+    views : Mapping[str, Sequence[str]], optional
+        Quantity title -> channel column names shown in that view, e.g.
+        ``{"Force": ["force_N", "force_true_N"]}``; the unit is added to the
+        title. Columns absent from `frame` are skipped.
+    conditions : Sequence[str], default ()
+        Columns that are test conditions (e.g. ``frequency_Hz``). One that
+        is present and constant within every test is not plotted: its value
+        is stored as a static value of the test's entity and shown in the
+        scenario's notes. One that varies within a test is a channel.
     group_column : str, default "test_id"
         Column holding the test id.
     time_column : str, default "time_s"
@@ -102,9 +118,10 @@ def write_recording(
     ValueError
         If `group_column` or `time_column` is missing, the time column is not
         numeric, not finite or not strictly increasing within a test, a test
-        id is missing or empty, the column names are not unique, or `views`
-        names a column that is not a numeric channel of `frame`. Validation
-        happens before anything is written, so `path` is left untouched.
+        id is missing or empty, the column names are not unique, a channel
+        has no unit, a view mixes units or names a column of `frame` that is
+        not a numeric channel. Validation happens before anything is
+        written, so `path` is left untouched.
     TypeError
         If `frame` is not a DataFrame or a `views` entry is a bare string
         instead of a list of column names.
@@ -116,13 +133,20 @@ def write_recording(
     Test ids and channel names are escaped with
     :func:`rerun.escape_entity_path_part`; ids made only of letters,
     digits, ``_``, ``-`` and ``.`` are used verbatim. The recording name
-    property is set to ``path.stem``; no wall-clock start time is stored, so
+    property is set to ``path.stem`` and the layout is stored as the
+    property ``layout`` (JSON); no wall-clock start time is stored, so
     writing the same frame to the same path gives the same logical contents.
     """
     path = Path(path)
-    channels = _validate(frame, views=views, group_column=group_column, time_column=time_column)
+    views = {} if views is None else views
+    channels, condition_columns = _validate(
+        frame, views=views, conditions=conditions, group_column=group_column, time_column=time_column
+    )
     series = _collect_series(frame, channels, group_column=group_column, time_column=time_column)
-    blueprint = _build_blueprint(series, channels, views)
+    tests = list(dict.fromkeys(frame[group_column].astype(str)))
+    layout = build_layout(series, tests=tests, channels=channels, units=units, views=views,
+                          escape=rr.escape_entity_path_part, timeline=TIMELINE)  # fmt: skip
+    test_conditions = _test_conditions(frame, condition_columns, group_column)
 
     path.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(path)
@@ -130,7 +154,10 @@ def write_recording(
     os.close(fd)
     tmp_path = Path(tmp_name)
     try:
-        _write_rrd(tmp_path, series, application_id=application_id, name=path.stem, blueprint=blueprint)
+        with _file_stream(tmp_path, application_id, blueprint_of(layout)) as rec:
+            rec.send_recording_name(path.stem)
+            _send_layout(rec, layout, test_conditions, units)
+            _send_series(rec, series)
         umask = os.umask(0)
         os.umask(umask)
         os.chmod(tmp_path, 0o666 & ~umask)  # mkstemp creates 0600; give the usual permissions
@@ -145,10 +172,11 @@ def _validate(
     frame: pd.DataFrame,
     *,
     views: Mapping[str, Sequence[str]],
+    conditions: Sequence[str],
     group_column: str,
     time_column: str,
-) -> list[str]:
-    """Check the inputs and return the channel columns in frame order."""
+) -> tuple[list[str], list[str]]:
+    """Check the inputs; return the channel columns and the condition columns, in frame order."""
     if not isinstance(frame, pd.DataFrame):
         raise TypeError(f"frame must be a pandas DataFrame, got {type(frame).__name__}")
     if not frame.columns.is_unique:
@@ -165,7 +193,24 @@ def _validate(
         raise ValueError(f"group column {group_column!r} has missing test ids")
     if (groups.astype(str) == "").any():
         raise ValueError(f"group column {group_column!r} has empty test ids")
+    _check_time(frame, group_column, time_column)
 
+    constant = _constant_within_tests(frame, [c for c in conditions if c in frame.columns], group_column)
+    skip = {group_column, time_column, *constant}
+    channels = [str(c) for c in frame.columns if c not in skip and _is_channel_dtype(frame[c])]
+    for title, cols in views.items():
+        if isinstance(cols, str):
+            raise TypeError(f"view {title!r}: channels must be a list of column names, got the string {cols!r}")
+        for col in cols:
+            if col in frame.columns and str(col) not in channels and col not in constant:
+                raise ValueError(
+                    f"view {title!r} names column {col!r}, which is not a numeric channel "
+                    f"(dtype {frame[col].dtype}; group/time columns cannot be plotted)"
+                )
+    return channels, constant
+
+
+def _check_time(frame: pd.DataFrame, group_column: str, time_column: str) -> None:
     time = frame[time_column]
     if not _is_channel_dtype(time):
         raise ValueError(f"time column {time_column!r} must be numeric (s), got dtype {time.dtype}")
@@ -185,19 +230,27 @@ def _validate(
                 f"after t = {t[idx[bad[0]]]!r} s"
             )
 
-    channels = [str(c) for c in frame.columns if c not in (group_column, time_column) and _is_channel_dtype(frame[c])]
-    for title, cols in views.items():
-        if isinstance(cols, str):
-            raise TypeError(f"view {title!r}: channels must be a list of column names, got the string {cols!r}")
-        for col in cols:
-            if col not in frame.columns:
-                raise ValueError(f"view {title!r} names column {col!r}, which is not in frame")
-            if str(col) not in channels:
-                raise ValueError(
-                    f"view {title!r} names column {col!r}, which is not a numeric channel "
-                    f"(dtype {frame[col].dtype}; group/time columns cannot be plotted)"
-                )
-    return channels
+
+def _constant_within_tests(frame: pd.DataFrame, columns: list, group_column: str) -> list[str]:
+    """The `columns` with at most one distinct value (NaN aside) within every test."""
+    if not columns:
+        return []
+    distinct = frame.groupby(frame[group_column].astype(str), sort=False)[columns].nunique(dropna=True)
+    return [str(c) for c in columns if (distinct[c] <= 1).all()]
+
+
+def _test_conditions(frame: pd.DataFrame, columns: list[str], group_column: str) -> dict[str, dict[str, object]]:
+    """``{test_id: {column: value}}`` of the condition columns (NaN left out), numbers as float."""
+    out: dict[str, dict[str, object]] = {}
+    for test_id, rows in frame.groupby(frame[group_column].astype(str), sort=False):
+        values: dict[str, object] = {}
+        for col in columns:
+            present = rows[col].dropna()
+            if len(present):
+                v = present.iloc[0]
+                values[col] = float(v) if _is_channel_dtype(rows[col]) else str(v)
+        out[str(test_id)] = values
+    return out
 
 
 def _is_channel_dtype(column: pd.Series) -> bool:
@@ -244,45 +297,9 @@ def _collect_series(
     return series
 
 
-def _build_blueprint(
-    series: Mapping[tuple[str, str], object],
-    channels: list[str],
-    views: Mapping[str, Sequence[str]],
-) -> rrb.Blueprint:
-    """One time-series view per `views` entry (plus "Other"), stacked vertically."""
-    tests = sorted({test_id for test_id, _ in series})
-    assigned = {str(ch) for cols in views.values() for ch in cols}
-    groups = [(title, [str(ch) for ch in cols]) for title, cols in views.items()]
-    other = [ch for ch in channels if ch not in assigned and any((t, ch) in series for t in tests)]
-    if other:
-        title = _OTHER_VIEW
-        while title in views:
-            title += " channels"
-        groups.append((title, other))
-
-    ts_views = [
-        rrb.TimeSeriesView(
-            name=title,
-            origin="/",
-            contents=[_entity_path(t, ch) for ch in cols for t in tests if (t, ch) in series],
-        )
-        for title, cols in groups
-    ]
-    return rrb.Blueprint(
-        rrb.Vertical(*ts_views),
-        rrb.TimePanel(timeline=TIMELINE),
-        collapse_panels=False,
-    )
-
-
-def _write_rrd(
-    path: Path,
-    series: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray]],
-    *,
-    application_id: str,
-    name: str,
-    blueprint: rrb.Blueprint,
-) -> None:
+@contextlib.contextmanager
+def _file_stream(path: Path, application_id: str, blueprint: rrb.Blueprint) -> Iterator[rr.RecordingStream]:
+    """A non-global recording stream whose file sink is `path`, flushed and closed on leaving."""
     recording_id = str(uuid.uuid5(_RECORDING_ID_NAMESPACE, application_id))
     # send_properties=False: the automatic properties carry the wall-clock start time.
     rec = rr.RecordingStream(application_id, recording_id=recording_id, send_properties=False)
@@ -291,18 +308,37 @@ def _write_rrd(
     # save() installs the file sink; anything sent before it would stay in the old (buffered) sink.
     rec.save(path, default_blueprint=blueprint)
     try:
-        rec.send_recording_name(name)
-        for (test_id, channel), (t_ns, values) in series.items():
-            rec.send_columns(
-                _entity_path(test_id, channel),
-                indexes=[rr.TimeColumn(TIMELINE, duration=t_ns.astype("timedelta64[ns]"))],
-                columns=rr.Scalars.columns(scalars=values),
-                strict=True,
-            )
+        yield rec
         rec.flush()
     finally:
         # Dropping the file sink writes the footer and closes the file.
         rec.disconnect()
+
+
+def _send_layout(rec: rr.RecordingStream, layout: dict, conditions: Mapping, units: Mapping[str, str]) -> None:
+    """The layout property, every line's label, colour and width, the notes of every scenario and the test
+    conditions, all static."""
+    rec.send_property(LAYOUT_PROPERTY, rr.AnyValues(json=json.dumps(layout, separators=(",", ":"))))
+    for tab in leaf_tabs(layout):
+        for view in tab["views"]:
+            for line in view["series"]:
+                rec.log(line["entity"], rr.SeriesLines(colors=[line["color"]], widths=[line["width"]],
+                                                       names=[line["label"]]), static=True)  # fmt: skip
+        text = notes_markdown(tab, conditions, units)
+        rec.log(tab["notes"], rr.TextDocument(text, media_type=rr.MediaType.MARKDOWN), static=True)
+    for test_id, values in conditions.items():
+        if values:
+            rec.log(f"/{rr.escape_entity_path_part(test_id)}", rr.AnyValues(**values), static=True)
+
+
+def _send_series(rec: rr.RecordingStream, series: Mapping[tuple[str, str], tuple[np.ndarray, np.ndarray]]) -> None:
+    for (test_id, channel), (t_ns, values) in series.items():
+        rec.send_columns(
+            _entity_path(test_id, channel),
+            indexes=[rr.TimeColumn(TIMELINE, duration=t_ns.astype("timedelta64[ns]"))],
+            columns=rr.Scalars.columns(scalars=values),
+            strict=True,
+        )
 
 
 # ---------------------------------------------------------------------------
@@ -386,10 +422,3 @@ def _scalars_column(batch: pa.RecordBatch) -> pa.Array | None:
 def _list_lengths(column: pa.Array) -> np.ndarray:
     """Per-row list lengths, 0 for null rows."""
     return pc.fill_null(pc.list_value_length(column), 0).to_numpy(zero_copy_only=False)
-
-
-def present_views(views: dict, frame) -> dict:
-    """The views with only the channels ``frame`` has (a views list names every model's channels); empty
-    views dropped."""
-    present = {title: [c for c in cols if c in frame.columns] for title, cols in views.items()}
-    return {title: cols for title, cols in present.items() if cols}

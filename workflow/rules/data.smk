@@ -77,6 +77,8 @@ rule record_data:
         "logs/recordings/{dataset}.log",
     params:
         views=config["recordings"]["views"],
+        units=config["recordings"]["units"],
+        conditions=config["recordings"]["conditions"],
     conda:
         "../../envs/environment.yaml"
     threads: 1

@@ -187,6 +187,8 @@ rule record_seat:
         "logs/recordings/seat_experiments.log",
     params:
         views=config["recordings"]["seat_views"],
+        units=config["recordings"]["units"],
+        conditions=config["recordings"]["conditions"],
         sample_time_s=SEAT_RECORDING_SAMPLE_TIME_S,
     conda:
         "../../envs/environment.yaml"

@@ -263,6 +263,8 @@ rule record_identification:
         "logs/recordings/identification_{name}.log",
     params:
         views=config["recordings"]["identification_views"],
+        units=config["recordings"]["units"],
+        conditions=config["recordings"]["conditions"],
     wildcard_constraints:
         name="forward|ablation|hammerstein|inverse",
     conda:

@@ -158,6 +158,8 @@ rule record_simulation:
         "logs/recordings/simulation_{name}.log",
     params:
         views=config["recordings"]["simulation_views"],
+        units=config["recordings"]["units"],
+        conditions=config["recordings"]["conditions"],
         sample_time_s=RECORDING_SAMPLE_TIME_S,
     wildcard_constraints:
         name="section4|five_frequency",

@@ -61,6 +61,11 @@ $defs:
     minItems: 1
     uniqueItems: true
     items: {$ref: "#/$defs/current"}
+  recording_views:
+    type: object
+    minProperties: 1
+    description: "view title -> channels (one unit per view; checked against recordings.units)"
+    additionalProperties: {type: array, minItems: 1, uniqueItems: true, items: {type: string}}
 
 properties:
   seed: {type: integer, minimum: 0}
@@ -478,21 +483,17 @@ properties:
   recordings:
     type: object
     additionalProperties: false
-    required: [views, identification_views, simulation_views, seat_views]
+    required: [units, conditions, views, identification_views, simulation_views, seat_views]
     properties:
-      views:
+      units:
         type: object
         minProperties: 1
-        additionalProperties: {type: array, minItems: 1, items: {type: string}}
-      identification_views:
-        type: object
-        minProperties: 1
-        additionalProperties: {type: array, minItems: 1, items: {type: string}}
-      simulation_views:
-        type: object
-        minProperties: 1
-        additionalProperties: {type: array, minItems: 1, items: {type: string}}
-      seat_views:
-        type: object
-        minProperties: 1
-        additionalProperties: {type: array, minItems: 1, items: {type: string}}
+        additionalProperties: {type: string, minLength: 1}
+      conditions:
+        type: array
+        items: {type: string}
+        uniqueItems: true
+      views: {$ref: "#/$defs/recording_views"}
+      identification_views: {$ref: "#/$defs/recording_views"}
+      simulation_views: {$ref: "#/$defs/recording_views"}
+      seat_views: {$ref: "#/$defs/recording_views"}

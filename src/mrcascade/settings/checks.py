@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from ..control.rates import model_rate_factor
+from ..recording_layout import check_views
 from .builder import SettingsError
 
 
@@ -110,7 +111,17 @@ def check_rates(s) -> None:
         raise SettingsError("config key identification.decimate: the model sample time is not finite")
 
 
-CHECKS = (check_protocol, check_figures, check_identification, check_simulation, check_seat, check_rates)
+def check_recordings(s) -> None:
+    rec = s.recordings
+    for key in ("views", "identification_views", "simulation_views", "seat_views"):
+        try:
+            check_views(getattr(rec, key), rec.units, where=f"config key recordings.{key}")
+        except ValueError as err:  # names a channel without a unit, a view of two units, a channel in two views
+            raise SettingsError(f"{err} (units: recordings.units)") from None
+
+
+CHECKS = (check_protocol, check_figures, check_identification, check_simulation, check_seat, check_rates,
+          check_recordings)  # fmt: skip
 
 
 def check(settings) -> None:

@@ -357,6 +357,8 @@ class SeatSettings(SeatRigSettings):
 
 @dataclass(frozen=True)
 class RecordingSettings:
+    units: Mapping[str, str]
+    conditions: tuple[str, ...]
     views: Mapping[str, tuple[str, ...]]
     identification_views: Mapping[str, tuple[str, ...]]
     simulation_views: Mapping[str, tuple[str, ...]]

@@ -41,7 +41,7 @@ from ..identification.linear_block import (
 )
 from ..identification.linear_block import identify_linear_block as identify_block
 from ..identification.network_io import data_fingerprint
-from ..recording import present_views, write_recording
+from ..recording import write_recording
 from ..settings import ForwardTraining, InverseNetwork, LinearBlockSettings, SplitSettings, from_mapping, pick
 from ..tables import read_reference_values, reference, write_table
 from ..testbed.calibration import measured_validation
@@ -215,5 +215,5 @@ def train_inverse_model(input, output, params) -> None:
 def record_predictions(input, output, params) -> None:
     """A predictions file (long format, one row per sample) as a rerun recording."""
     frame = pd.read_parquet(input[0])
-    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}",
-                    views=present_views(params.views, frame))  # fmt: skip
+    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}", units=params.units,
+                    views=params.views, conditions=params.conditions)  # fmt: skip

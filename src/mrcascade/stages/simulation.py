@@ -14,7 +14,7 @@ from ..control.section4 import TrackingSetup, five_frequency_study, table2_study
 from ..control.triple_step import PlantModel, TripleStepGains, TripleStepLaw
 from ..data import atomic_write
 from ..identification.hammerstein import load_linear_block
-from ..recording import present_views, write_recording
+from ..recording import write_recording
 from ..settings import (
     ControllerSettings,
     FiveFrequencySettings,
@@ -98,5 +98,5 @@ def record_simulation(input, output, params) -> None:
     every = max(1, round(params.sample_time_s / dt))
     frame = frame[frame.groupby("test_id", sort=False).cumcount() % every == 0]
     log.info("%s: every %d-th sample of %d runs", input[0], every, frame["test_id"].nunique())
-    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}",
-                    views=present_views(params.views, frame))  # fmt: skip
+    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}", units=params.units,
+                    views=params.views, conditions=params.conditions)  # fmt: skip

@@ -78,7 +78,8 @@ def generate(input, output, params) -> None:
 def record_data(input, output, params) -> None:
     """Every channel of a data set as a rerun recording with an embedded blueprint."""
     data = read_parquet(input[0])
-    write_recording(data.frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}", views=params.views)
+    write_recording(data.frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}", units=params.units,
+                    views=params.views, conditions=params.conditions)  # fmt: skip
 
 
 def table_1(input, output, params) -> None:
