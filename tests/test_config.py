@@ -42,8 +42,12 @@ def test_default_and_reduced_configs_are_valid(default_config):
         (("monte_carlo", "seeds"), 0, "monte_carlo.seeds", "minimum"),
         (("monte_carlo", "confidence"), 1.0, "monte_carlo.confidence", "maximum"),
         (("monte_carlo", "parameter_inflation"), "double", "monte_carlo.parameter_inflation", "is not one of"),
-        (("control", "lower_levels", "cascade_1kHz", "rate_Hz"), 3000.0, "control.lower_levels.cascade_1kHz.rate_Hz",
-         "whole"),
+        (
+            ("control", "lower_levels", "cascade_1kHz", "rate_Hz"),
+            3000.0,
+            "control.lower_levels.cascade_1kHz.rate_Hz",
+            "whole",
+        ),
         (("identification", "hidden_study", "seeds"), [1, 1], "identification.hidden_study.seeds", "non-unique"),
     ],
 )

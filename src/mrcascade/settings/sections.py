@@ -390,6 +390,8 @@ class MonteCarloSettings:
 
 @dataclass(frozen=True)
 class RecordingSettings:
+    units: Mapping[str, str]
+    conditions: tuple[str, ...]
     views: Mapping[str, tuple[str, ...]]
     identification_views: Mapping[str, tuple[str, ...]]
     simulation_views: Mapping[str, tuple[str, ...]]
