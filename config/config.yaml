@@ -298,6 +298,9 @@ recordings:
     hammerstein_N: N
     band_low_N: N
     band_high_N: N
+    force_projected_N: N
+    band_low_current_N: N
+    band_high_current_N: N
     error_N: N
     u0_N: N
     u1_N: N
@@ -312,12 +315,14 @@ recordings:
     base_displacement_m: m
     seat_displacement_m: m
     stroke_m: m
+    displacement_meas_m: m
     amplitude_m: m
     velocity_m_s: m/s
     velocity_true_m_s: m/s
     base_velocity_m_s: m/s
     seat_velocity_m_s: m/s
     piston_velocity_m_s: m/s
+    velocity_meas_m_s: m/s
     sigma_m_s: m/s
     seat_acceleration_m_s2: "m/s²"
     smc_gain_m_s2: "m/s²"
@@ -356,7 +361,8 @@ recordings:
   seat_views:                # the seat experiments (Section 5)
     Seat and road displacement: [seat_displacement_m, road_m, base_displacement_m]
     Seat acceleration: [seat_acceleration_m_s2]
-    Force: [force_N, force_desired_N]
+    Force: [force_N, force_desired_N, force_projected_N, band_low_current_N, band_high_current_N]
     Current: [current_eff_A, current_cmd_A]
-    Stroke: [stroke_m]
+    Stroke: [stroke_m, displacement_meas_m]            # the true stroke and the encoder's
+    Piston velocity: [piston_velocity_m_s, velocity_meas_m_s]  # the true velocity and the DAQ's filtered one
     Temperature: [temperature_C]
