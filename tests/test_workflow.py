@@ -30,7 +30,9 @@ from mrcascade.recording_layout import leaf_tabs
 from .conftest import ROOT
 from .test_recording import assert_readable, leaves
 
-pytestmark = pytest.mark.workflow
+# The first test of the module also builds the reduced DAG (its module fixture: 2-3 minutes on two cores, each
+# Snakemake call bounded by its own subprocess timeout), hence the longer limit than the suite's 300 s.
+pytestmark = [pytest.mark.workflow, pytest.mark.timeout(900)]
 
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 TEST_CONFIG = ROOT / ".test" / "config.yaml"
