@@ -72,6 +72,27 @@ def test_peak_speed_selection_and_errors(random_frame, random_net):
     with pytest.raises(ValueError, match=r"0\.5 m/s"):
         peak_speed_tests(frame, 0.5)
     net = random_net(sel)
-    errors = validation_errors(sel, HammersteinModel(net, G).simulate(sel))
+    model = HammersteinModel(net, G)
+    errors = validation_errors(sel, model.simulate(sel), model.one_step(sel))
     assert errors["test_id"].tolist() == ["t0", "t2"]
-    assert (errors["mse_kN2"] > 0).all() and (errors["max_error_kN"] ** 2 >= errors["mse_kN2"]).all()
+    for suffix in ("", "_one_step"):
+        mse, top = errors[f"mse_kN2{suffix}"], errors[f"max_error_kN{suffix}"]
+        assert (mse > 0).all() and (top**2 >= mse).all()
+
+
+def test_one_step_feeds_the_measured_previous_force(random_frame, random_net):
+    """One step ahead the static block reads the measured force of the sample before (the first sample of a
+    test reads its own), and G filters that output from steady state; free run feeds the output back."""
+    frame = random_frame(n_tests=2, n=80)
+    net = random_net(frame)
+    model = HammersteinModel(net, G)
+    static = np.empty(len(frame))
+    for _, idx in frame.groupby("test_id", sort=False).indices.items():
+        for j, k in enumerate(idx):
+            row, prev = frame.iloc[k], frame["force_N"].iloc[idx[max(j - 1, 0)]]
+            static[k] = net.predict_sample([row["current_cmd_A"], row["displacement_m"], row["velocity_m_s"], prev])
+    ids = frame["test_id"].to_numpy()
+    starts = np.flatnonzero(np.concatenate([[True], ids[1:] != ids[:-1]]))
+    expected = G.response(static, 1e-3, starts)
+    np.testing.assert_allclose(model.one_step(frame), expected, rtol=1e-10, atol=1e-8)
+    assert np.max(np.abs(model.one_step(frame) - model.simulate(frame).force_N)) > 1.0

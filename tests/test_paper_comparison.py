@@ -72,3 +72,33 @@ def test_bad_maps_are_rejected_naming_the_problem(tmp_path, cmap, match):
     ref, path = _write(tmp_path, cmap=cmap)
     with pytest.raises(ValueError, match=match):
         paper_comparison(ref, read_comparison_map(path), tmp_path)
+
+
+def test_an_alternative_reading_is_compared_with_its_paper_number(tmp_path):
+    """``{id}@{reading}`` reads the paper number ``id`` from another cell; it keeps its own id and kind."""
+    ref, path = _write(tmp_path, cmap=(
+        "a_max,t.csv,road == 'sine',max_error_kN,value,measured,factor,3,\n"
+        "a_max@worst,t.csv,road != '',max_error_kN,max,alternative_reading,factor,3,the other reading\n"
+    ))  # fmt: skip
+    t = paper_comparison(ref, read_comparison_map(path), tmp_path).set_index("id")
+    assert t.loc["a_max", "ours"] == 0.25 and t.loc["a_max@worst", "ours"] == 0.5
+    assert t.loc["a_max@worst", "paper"] == 0.1 and t.loc["a_max@worst", "quantity"] == "max error"
+    assert t.loc["a_max@worst", "kind"] == "alternative_reading" and t.loc["a_max", "kind"] == "measured"
+
+
+@pytest.mark.parametrize(
+    ("cmap", "match"),
+    [
+        ("a_max@worst,t.csv,road != '',max_error_kN,max,alternative_reading,factor,3,\n", "needs the row of its id"),
+        ("a_max,t.csv,road != '',max_error_kN,max,alternative_reading,factor,3,\n", "holds an '@' exactly when"),
+        (
+            "a_max,t.csv,road == 'sine',max_error_kN,value,measured,factor,3,\n"
+            "a_max@worst,t.csv,road != '',max_error_kN,max,measured,factor,3,\n",
+            "holds an '@' exactly when",
+        ),
+    ],
+)
+def test_alternative_readings_are_tied_to_a_compared_number(tmp_path, cmap, match):
+    _, path = _write(tmp_path, cmap=cmap)
+    with pytest.raises(ValueError, match=match):
+        read_comparison_map(path)

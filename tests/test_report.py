@@ -65,3 +65,13 @@ def test_the_claims_sentence_counts_the_papers_claims_apart_from_ours_about_the_
     assert text.endswith("Of the 2 claims that the cascade tracks better than a baseline controller (ours, not the "
                          "paper's): 1 hold.")  # fmt: skip
     assert report.claims_summary(claims[claims["section"] != "baseline"]).count("Of the") == 1
+
+
+def test_an_alternative_reading_is_named_beside_the_count_not_in_it():
+    comparison = pd.DataFrame({
+        "id": ["a", "a@free_run", "b"], "ours": [1.0, 9.0, 1.0], "kind": ["measured", "alternative_reading", "erratum"],
+        "within_tolerance": [True, False, False],
+    })  # fmt: skip
+    text = report.comparison_summary(comparison)
+    assert text.startswith("1 of 2 numbers the paper reports are within their band; outside: `b`")
+    assert text.endswith("Read the other way (not counted): `a@free_run` outside.")

@@ -495,8 +495,9 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     page = (run / "results/REPLICATION.md").read_text()
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
     claims = pd.read_csv(run / "results/tables/claims.csv")
-    within = int(comparison["within_tolerance"].sum())
-    assert f"{within} of {int(comparison['ours'].notna().sum())} numbers the paper reports" in page
+    counted = comparison[comparison["kind"] != "alternative_reading"]  # another reading is not another number
+    within = int(counted["within_tolerance"].sum())
+    assert f"{within} of {int(counted['ours'].notna().sum())} numbers the paper reports" in page
     paper = claims[claims["section"].astype(str) != "baseline"]
     assert f"Of the paper's {len(paper)} qualitative claims: {int((paper['verdict'] == 'holds').sum())} holds" in page
     for quantity in comparison["quantity"]:

@@ -8,10 +8,16 @@ from pathlib import Path
 
 import pandas as pd
 
-__all__ = ["KINDS", "paper_comparison", "read_comparison_map"]
+__all__ = ["KINDS", "paper_comparison", "read_comparison_map", "reference_id"]
 
 _AGGREGATES = ("value", "max", "min")
-KINDS = ("measured", "by_construction", "erratum")
+KINDS = ("measured", "by_construction", "erratum", "alternative_reading")
+
+
+def reference_id(row_id: str) -> str:
+    """The paper number a comparison row answers: its ``id``, or for an alternative reading
+    (``"{id}@{reading}"``) the part before the ``@``."""
+    return str(row_id).partition("@")[0]
 
 
 def read_comparison_map(path: str | os.PathLike) -> pd.DataFrame:
@@ -19,8 +25,10 @@ def read_comparison_map(path: str | os.PathLike) -> pd.DataFrame:
     answers it: ``table`` (a file in ``results/tables``), ``query`` (a pandas query selecting the
     rows), ``column``, ``aggregate`` (``value``: exactly one row; ``max`` or ``min`` over the rows),
     ``kind`` (``measured``: a result; ``by_construction``: agreement put in, e.g. a protocol setting or
-    a coefficient the testbed is built on; ``erratum``: a printed value the paper contradicts), ``band``
-    and ``tolerance_factor`` (the band ``paper / f <= ours <= paper f``)."""
+    a coefficient the testbed is built on; ``erratum``: a printed value the paper contradicts;
+    ``alternative_reading``: a paper number that the paper does not say how it scored, read the other way
+    than in its own row, shown beside it and not counted; its id is ``"{id}@{reading}"``), ``band`` and
+    ``tolerance_factor`` (the band ``paper / f <= ours <= paper f``)."""
     cmap = pd.read_csv(path, keep_default_na=False)
     required = {"id", "table", "query", "column", "aggregate", "kind", "band", "tolerance_factor"}
     missing = required - set(cmap.columns)
@@ -38,6 +46,14 @@ def read_comparison_map(path: str | os.PathLike) -> pd.DataFrame:
     factors = pd.to_numeric(cmap["tolerance_factor"], errors="coerce")
     if factors.isna().any() or (factors < 1).any():
         raise ValueError(f"{path}: column 'tolerance_factor' must be a number >= 1")
+    alt = cmap["kind"] == "alternative_reading"
+    tagged = cmap["id"].astype(str).str.contains("@", regex=False)
+    bad = cmap.loc[alt != tagged, "id"].tolist()
+    if bad:
+        raise ValueError(f"{path}: an id holds an '@' exactly when its kind is alternative_reading (rows {bad})")
+    bad = [i for i in cmap.loc[alt, "id"] if reference_id(i) not in set(cmap.loc[~alt, "id"])]
+    if bad:
+        raise ValueError(f"{path}: an alternative reading '{{id}}@{{reading}}' needs the row of its id (rows {bad})")
     if cmap["id"].duplicated().any():
         raise ValueError(f"{path}: duplicated id(s) {sorted(cmap.loc[cmap['id'].duplicated(), 'id'])}")
     return cmap.assign(tolerance_factor=factors)
@@ -56,8 +72,9 @@ def paper_comparison(ref: pd.DataFrame, cmap: pd.DataFrame, table_dir: str | os.
     (``ours <= paper N`` for an upper bound)."""
     rows, cache = [], {}
     for m in cmap.itertuples(index=False):
-        if m.id not in ref.index:
-            raise ValueError(f"comparison map: id {m.id!r} is not in the reference values")
+        key = reference_id(m.id)
+        if key not in ref.index:
+            raise ValueError(f"comparison map: id {key!r} is not in the reference values")
         path = Path(table_dir) / m.table
         if path not in cache:
             cache[path] = pd.read_csv(path)
@@ -71,7 +88,7 @@ def paper_comparison(ref: pd.DataFrame, cmap: pd.DataFrame, table_dir: str | os.
             ours = math.nan
         else:
             ours = float(vals.iloc[0] if m.aggregate == "value" else getattr(vals, m.aggregate)())
-        r = ref.loc[m.id]
+        r = ref.loc[key]
         paper = float(r["value"])
         ratio = ours / paper if paper != 0 else math.nan
         f = float(m.tolerance_factor)

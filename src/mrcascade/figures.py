@@ -169,19 +169,25 @@ def fig06(ablation: pd.DataFrame, forward: pd.DataFrame, frequency_Hz: float, cu
 
 
 def fig07(pred: pd.DataFrame, paths: Sequence[str]) -> None:
-    """Fig. 7: Hammerstein model (free run) against the testbed force at every current, and the error."""
-    fig, (ax_f, ax_e) = plt.subplots(2, 1, figsize=(8.0, 5.6), sharex=True, layout="constrained")
+    """Fig. 7: Hammerstein model (free run and one step ahead) against the testbed force at every current, and
+    the error of each mode (the paper does not say which it shows, ERRATA.md E34)."""
+    fig, (ax_f, ax_e, ax_o) = plt.subplots(3, 1, figsize=(8.0, 7.4), sharex=True, layout="constrained")
     for k, (_, test) in enumerate(pred.groupby("test_id", sort=False)):
         t = test["time_s"]
         ax_f.plot(t, test["force_N"] * 1e-3, color="C3", lw=1.0, label="testbed" if k == 0 else None)
         ax_f.plot(t, test["hammerstein_N"] * 1e-3, color="C0", lw=1.0, ls=":",
                   label="Hammerstein model, free run" if k == 0 else None)  # fmt: skip
+        ax_f.plot(t, test["one_step_N"] * 1e-3, color="C2", lw=0.8, ls="--",
+                  label="Hammerstein model, one step ahead" if k == 0 else None)  # fmt: skip
         ax_e.plot(t, (test["hammerstein_N"] - test["force_N"]) * 1e-3, lw=0.8)
+        ax_o.plot(t, (test["one_step_N"] - test["force_N"]) * 1e-3, lw=0.8)
     currents = sorted(pred["current_level_A"].unique())
     ax_f.set(ylabel="Damping force / kN",
              title=f"(a) Damping force, {len(currents)} currents {currents[0]:g}-{currents[-1]:g} A")  # fmt: skip
-    fig.legend(*ax_f.get_legend_handles_labels(), loc="outside upper center", ncols=2, fontsize="small")
-    ax_e.set(xlabel="Time / s", ylabel="Error / kN", title="(b) Model error (one line per current)")
+    fig.legend(*ax_f.get_legend_handles_labels(), loc="outside upper center", ncols=3, fontsize="small")
+    ax_e.set(ylabel="Error / kN", title="(b) Model error in free run (one line per current)")
+    ax_o.set(xlabel="Time / s", ylabel="Error / kN",
+             title="(c) Model error one step ahead: the measured previous force as input")  # fmt: skip
     save(fig, paths)
 
 
@@ -327,15 +333,16 @@ def temperature_sweep(table: pd.DataFrame, paths: Sequence[str]) -> None:
 
 def paper_comparison(comparison: pd.DataFrame, paths: Sequence[str]) -> None:
     """Every paper number's ratio ours / paper on a log axis, grouped by table, the 2x and 3x bands
-    shaded; measured rows in the left panel, rows that agree by construction or are a printed erratum in
-    the right one."""
+    shaded; measured rows in the left panel, rows that agree by construction, a printed erratum or an alternative
+    reading of a measured number in the right one."""
     comp = comparison[comparison["ours"].notna()].copy()
     comp["group"] = comp["source"].str.replace(r"\s*\(.*$", "", regex=True)
-    panels = [("measured", comp[comp["kind"] == "measured"]), ("by construction / erratum",
+    panels = [("measured", comp[comp["kind"] == "measured"]), ("by construction / erratum / other reading",
               comp[comp["kind"] != "measured"])]  # fmt: skip
     heights = [max(1, len(p)) for _, p in panels]
     fig, axes = plt.subplots(1, 2, figsize=(11.0, 0.26 * max(heights) + 1.6), layout="constrained", sharex=True)
-    styles = {"measured": ("o", "C0"), "by_construction": ("s", "0.45"), "erratum": ("X", "C3")}
+    styles = {"measured": ("o", "C0"), "by_construction": ("s", "0.45"), "erratum": ("X", "C3"),
+              "alternative_reading": ("D", "C1")}  # fmt: skip
     for ax, (title, rows) in zip(axes, panels, strict=True):
         ax.axvspan(1 / 3, 3, color="C2", alpha=0.10, lw=0, label="within 3x")
         ax.axvspan(1 / 2, 2, color="C2", alpha=0.18, lw=0, label="within 2x")

@@ -44,13 +44,21 @@ def _true(series: pd.Series) -> pd.Series:
 
 
 def comparison_summary(comparison: pd.DataFrame) -> str:
-    """One sentence: how many of the paper's numbers are within their tolerance band."""
+    """One sentence: how many of the paper's numbers are within their tolerance band (an alternative reading of
+    a number, kind ``alternative_reading``, is not another number: it is named apart)."""
     within = _true(comparison["within_tolerance"])
     compared = comparison["ours"].notna()
-    out = comparison.loc[compared & ~within, "id"].tolist()
-    text = f"{int((compared & within).sum())} of {int(compared.sum())} numbers the paper reports are within their band"
+    alt = comparison["kind"] == "alternative_reading"
+    out = comparison.loc[compared & ~within & ~alt, "id"].tolist()
+    text = (f"{int((compared & within & ~alt).sum())} of {int((compared & ~alt).sum())} numbers the paper reports are "
+            "within their band")  # fmt: skip
     if out:
         text += f"; outside: {', '.join(f'`{i}`' for i in out)}"
+    if (compared & alt).any():
+        rows = comparison[compared & alt]
+        parts = [f"`{i}` {'within' if w else 'outside'}" for i, w in zip(rows["id"], _true(rows["within_tolerance"]),
+                                                                          strict=True)]  # fmt: skip
+        text += f". Read the other way (not counted): {', '.join(parts)}"
     return text + "."
 
 
@@ -175,7 +183,9 @@ def replication_summary(
         "",
         comparison_summary(comparison) + " The band of each number (a factor, or an upper bound) and its kind "
         "(`measured`, `by_construction`: agreement put in, such as a protocol setting or a coefficient the testbed "
-        "is built on; `erratum`: a printed value the paper contradicts) are data: `resources/paper_comparison.csv`. "
+        "is built on; `erratum`: a printed value the paper contradicts; `alternative_reading`: a number the paper does "
+        "not say how it scored, read the other way than its own row, ERRATA.md E34) are data: "
+        "`resources/paper_comparison.csv`. "
         "`within_2x` and `within_3x` apply a common band to every row (see the figure `paper_comparison`).",
         "",
         markdown_table(comparison, comp_cols),

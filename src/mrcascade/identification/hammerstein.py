@@ -20,7 +20,7 @@ import pandas as pd
 from ..data import atomic_write
 from ..metrics import mse, nrmse
 from .bpnet import BPNetwork
-from .features import free_run
+from .features import forward_features, free_run
 from .linear_block import SecondOrder
 
 
@@ -76,6 +76,13 @@ class HammersteinModel:
         force = self.linear.response(static, sample_time(frame), segment_starts(ids))
         return HammersteinResponse(ids, frame["time_s"].to_numpy(dtype=float), static, force)
 
+    def one_step(self, frame: pd.DataFrame) -> np.ndarray:
+        """One step ahead [N]: the static block on the measured previous force (series-parallel, as the
+        network is trained), its output through the linear block from steady state, on every test."""
+        ids = frame["test_id"].to_numpy()
+        static = self.static.predict(forward_features(frame))
+        return self.linear.response(static, sample_time(frame), segment_starts(ids))
+
 
 def save_linear_block(block: SecondOrder, path: str | os.PathLike, metadata: dict | None = None) -> Path:
     """Write the linear block as JSON: ``wn`` [rad/s], ``zeta`` [-], DC gain [-], and metadata."""
@@ -125,21 +132,24 @@ def peak_speed_tests(frame: pd.DataFrame, peak_speed_m_s: float, rtol: float = 0
     return sel.reset_index(drop=True)
 
 
-def validation_errors(frame: pd.DataFrame, response: HammersteinResponse) -> pd.DataFrame:
-    """Free-run errors of the Hammerstein model, one row per test.
+def validation_errors(frame: pd.DataFrame, response: HammersteinResponse, one_step: np.ndarray) -> pd.DataFrame:
+    """Errors of the Hammerstein model in free run and one step ahead (``one_step`` [N], e.g.
+    :meth:`HammersteinModel.one_step`), one row per test.
 
-    Columns: ``test_id``, ``current_A``, ``max_error_kN`` [kN], ``mse_kN2`` [kN^2],
-    ``nrmse`` (RMS error over RMS force, dimensionless), and the same NRMSE of the
-    static block alone, ``nrmse_static``.
+    Columns: ``test_id``, ``current_A``; in free run ``max_error_kN`` [kN], ``mse_kN2`` [kN^2], ``nrmse``
+    (RMS error over RMS force, dimensionless) and the same NRMSE of the static block alone,
+    ``nrmse_static``; one step ahead ``max_error_kN_one_step``, ``mse_kN2_one_step``, ``nrmse_one_step``.
     """
     y = frame["force_N"].to_numpy(dtype=float)
     rows = []
     for test_id, idx in frame.groupby("test_id", sort=False).indices.items():
-        f, s = response.force_N[idx], response.static_N[idx]
+        f, s, o = response.force_N[idx], response.static_N[idx], one_step[idx]
         rows.append({
             "test_id": test_id, "current_A": float(frame["current_level_A"].iloc[idx[0]]),
             "max_error_kN": float(np.max(np.abs(f - y[idx]))) * 1e-3, "mse_kN2": mse(f, y[idx]) * 1e-6,
             "nrmse": nrmse(f, y[idx]), "nrmse_static": nrmse(s, y[idx]),
+            "max_error_kN_one_step": float(np.max(np.abs(o - y[idx]))) * 1e-3,
+            "mse_kN2_one_step": mse(o, y[idx]) * 1e-6, "nrmse_one_step": nrmse(o, y[idx]),
         })  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -162,10 +172,7 @@ def hammerstein_nrmse(model, frame: pd.DataFrame) -> pd.DataFrame:
     One step: the network on the measured previous force, then the linear block; free run: the
     network on its own previous output, then the linear block.  Column ``file`` is ``{test_id}.txt``.
     """
-    from .features import forward_features
-
-    ids = frame["test_id"].to_numpy()
-    one = model.linear.response(model.static.predict(forward_features(frame)), sample_time(frame), segment_starts(ids))
+    one = model.one_step(frame)
     free = model.simulate(frame).force_N
     y = frame["force_N"].to_numpy()
     rows = [{"file": f"{tid}.txt", "nrmse_hammerstein_one_step": nrmse(one[idx], y[idx]),

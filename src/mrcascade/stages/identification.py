@@ -145,19 +145,20 @@ def identify_linear_block(input, output, params) -> None:
 
 
 def hammerstein_validation(input, output, params) -> None:
-    """Free run of the composed model on the tests at the validation peak speed (Section 2.3, Fig. 7)."""
+    """The composed model in free run and one step ahead on the tests at the validation peak speed (Section 2.3,
+    Fig. 7; the paper does not say which, ERRATA.md E34)."""
     cfg = params.identification
     frame = peak_speed_tests(model_data(read_parquet(input.data), cfg["decimate"]).frame,
                              cfg["validation"]["peak_speed_m_s"])  # fmt: skip
     model = HammersteinModel(forward_network(input.forward), load_linear_block(input.linear))
-    resp = model.simulate(frame)
-    errors = validation_errors(frame, resp)
+    resp, one_step = model.simulate(frame), model.one_step(frame)
+    errors = validation_errors(frame, resp, one_step)
     ref = read_reference_values(input.reference)
     errors["paper_max_error_kN"] = reference(ref, "fig7_max_error")
     errors["paper_mse_kN2"] = reference(ref, "fig7_mse")
     write_table(errors, output.csv)
     out = frame[["test_id", "current_level_A", "time_s", "displacement_m", "velocity_m_s", "force_N"]].copy()
-    out["static_N"], out["hammerstein_N"] = resp.static_N, resp.force_N
+    out["static_N"], out["hammerstein_N"], out["one_step_N"] = resp.static_N, resp.force_N, one_step
     with atomic_write(output.predictions) as tmp:
         out.to_parquet(tmp, index=False)
 

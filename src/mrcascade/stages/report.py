@@ -26,7 +26,8 @@ def comparison(input, output, params) -> None:
     """Every paper number beside ours (``input.map``, ``resources/paper_comparison.csv``, says where ours is)."""
     folder = one_folder(list(input.tables), "the compared tables")
     table = paper_comparison(read_reference_values(input.reference), read_comparison_map(input.map), folder)
-    log.info("%d of %d paper numbers within their tolerance band", int(table["within_tolerance"].sum()), len(table))
+    counted = table[table["kind"] != "alternative_reading"]
+    log.info("%d of %d paper numbers within their tolerance band", int(counted["within_tolerance"].sum()), len(counted))
     write_table(table, output.table)
 
 
