@@ -399,8 +399,14 @@ FIGURE_RULES = {
         ),
         (
             "simulation:\n  five_frequency:\n    cycles: 5\n",
-            {"five_frequency_study", "fig_five_frequency", "record_simulation", "table_markdown", "claims",
-             "replication_summary"},  # the baseline claims read the five-frequency table
+            {
+                "five_frequency_study",
+                "fig_five_frequency",
+                "record_simulation",
+                "table_markdown",
+                "claims",
+                "replication_summary",
+            },  # the baseline claims read the five-frequency table
             {"five_frequency_study"},
         ),
         (
