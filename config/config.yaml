@@ -185,6 +185,34 @@ identification:
   validation:                # Hammerstein validation (Section 2.3, Fig. 7)
     peak_speed_m_s: 0.131    # the tests at this peak piston speed, all currents [m/s]
 
+identification_study:
+  # Identification that holds where the controller uses it (ours, not the paper's; ERRATA.md E40-E42).  Not in
+  # the default DAG: the targets results/tables/identification_study.csv and results/tables/model_structures.csv.
+  protocol:                  # the informative protocol, on the testbed at room temperature (every stroke x programme)
+    duration_s: 6.0          # each test [s]
+    ramp_s: 0.5              # the sinusoidal and random strokes ramp in from rest over this [s]
+    strokes:                 # piston strokes: sine (amplitude, frequency), constant_speed (amplitude, speed, reversal)
+      lockup: {kind: sine, amplitude_mm: 1.0, frequency_Hz: 1.0}      # 6 mm/s peak: the piston nearly locked
+      small: {kind: sine, amplitude_mm: 4.0, frequency_Hz: 2.0}       # 50 mm/s
+      seat: {kind: sine, amplitude_mm: 12.0, frequency_Hz: 1.0}       # 75 mm/s, the seat's stroke
+      large: {kind: sine, amplitude_mm: 40.0, frequency_Hz: 1.0}      # 0.25 m/s, as the Section 4 motion
+      slow_legs: {kind: constant_speed, amplitude_mm: 5.0, speed_m_s: 0.01, reversal_s: 0.02}   # slow reversals
+      fast_legs: {kind: constant_speed, amplitude_mm: 20.0, speed_m_s: 0.1, reversal_s: 0.02}
+      random: {kind: random, rms_mm: 4.0, band_Hz: [0.3, 4.0]}       # band-limited random stroke, like a seat's
+    currents:                # current programmes, each under every stroke
+      steps: {kind: steps, range_A: [0.0, 1.0], hold_s: [0.01, 0.2]}               # random levels and holds
+      multisine: {kind: multisine, range_A: [0.0, 1.0], band_Hz: [0.2, 25.0], lines: 30}  # within the driver's 30 Hz
+  training_kinds: [sine, informative]   # the rich model: the paper's sinusoids and the informative tests
+  structures:                # model structures beside the 4-12-1 network, each family selected on validation (E41)
+    decimate: 5              # on the testbed the study runs at 200 Hz, as the hidden-layer trial (E18)
+    seed: 1
+    weighted: true           # each test's squared error weighted by its inverse mean square force (its NRMSE^2)
+    one_step: {max_epochs: 200, max_fail: 6}     # the start without force feedback, one step ahead, early-stopped
+    free_run: {max_epochs: 200, max_fail: 20}    # free-run LM, the best validation epoch kept
+    narx: {exogenous_lags: [1, 2, 3], output_lags: [1, 2], n_hidden: [12]}     # input and force lags
+    latent: {exogenous_lags: [1, 2], latent_states: [1], n_hidden: [12, 20]}   # a second fed-back state
+    gru: {hidden: [16], window: 200, epochs: 1000, learning_rate: 0.02, check_every: 20}   # window [samples]
+
 control:
   # The lower-level triple-step controller (Section 3.2; ERRATA.md, E21).
   gains: {k0: 3994.0, k1: 2496.0, k2: 2000.0}   # the paper's gains: k0 [1/s^2], k1 [1/s], k2 [1/s]

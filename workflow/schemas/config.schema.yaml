@@ -10,8 +10,8 @@ description: >
   gives two tests of one id) have unique items.
 type: object
 additionalProperties: false
-required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification, control,
-           simulation, seat, recordings]
+required: [seed, measured, testbed, calibration, protocol, characteristics, figures, identification,
+           identification_study, control, simulation, seat, recordings]
 
 $defs:
   positive: {type: number, exclusiveMinimum: 0}
@@ -300,6 +300,91 @@ properties:
         required: [peak_speed_m_s]
         properties:
           peak_speed_m_s: {$ref: "#/$defs/positive"}
+
+  identification_study:
+    type: object
+    additionalProperties: false
+    required: [protocol, training_kinds, structures]
+    properties:
+      protocol:
+        type: object
+        additionalProperties: false
+        required: [duration_s, ramp_s, strokes, currents]
+        properties:
+          duration_s: {type: number, exclusiveMinimum: 0, maximum: 600}
+          ramp_s: {type: number, minimum: 0, maximum: 60}
+          strokes:
+            type: object
+            minProperties: 1
+            propertyNames: {pattern: "^[a-z0-9_]+$"}
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [kind]
+              properties:
+                kind: {enum: [sine, constant_speed, random]}
+                amplitude_mm: {type: number, exclusiveMinimum: 0, maximum: 100}
+                frequency_Hz: {type: number, exclusiveMinimum: 0, maximum: 50}
+                speed_m_s: {type: number, exclusiveMinimum: 0, maximum: 2}
+                reversal_s: {type: number, exclusiveMinimum: 0, maximum: 10}
+                rms_mm: {type: number, exclusiveMinimum: 0, maximum: 50}
+                band_Hz: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0, maximum: 50}}
+          currents:
+            type: object
+            minProperties: 1
+            propertyNames: {pattern: "^[a-z0-9_]+$"}
+            additionalProperties:
+              type: object
+              additionalProperties: false
+              required: [kind, range_A]
+              properties:
+                kind: {enum: [steps, multisine]}
+                range_A: {type: array, minItems: 2, maxItems: 2, items: {$ref: "#/$defs/current"}}
+                hold_s: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0, maximum: 10}}
+                band_Hz: {type: array, minItems: 2, maxItems: 2, items: {type: number, exclusiveMinimum: 0, maximum: 500}}
+                lines: {type: integer, minimum: 1, maximum: 1000}
+      training_kinds:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [sine, current_steps, informative]}
+        contains: {const: informative}
+      structures:
+        type: object
+        additionalProperties: false
+        required: [decimate, seed, weighted, one_step, free_run, narx, latent, gru]
+        properties:
+          decimate: {type: integer, minimum: 1, maximum: 100}
+          seed: {type: integer, minimum: 0}
+          weighted: {type: boolean}
+          one_step: {$ref: "#/$defs/lm_settings"}
+          free_run: {$ref: "#/$defs/lm_settings"}
+          narx:
+            type: object
+            additionalProperties: false
+            required: [exogenous_lags, output_lags, n_hidden]
+            properties:
+              exogenous_lags: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 20}}
+              output_lags: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 20}}
+              n_hidden: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 200}}
+          latent:
+            type: object
+            additionalProperties: false
+            required: [exogenous_lags, latent_states, n_hidden]
+            properties:
+              exogenous_lags: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 20}}
+              latent_states: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 10}}
+              n_hidden: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 200}}
+          gru:
+            type: object
+            additionalProperties: false
+            required: [hidden, window, epochs, learning_rate, check_every]
+            properties:
+              hidden: {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 1, maximum: 512}}
+              window: {type: integer, minimum: 2, maximum: 100000}
+              epochs: {type: integer, minimum: 1, maximum: 100000}
+              learning_rate: {type: number, exclusiveMinimum: 0, maximum: 1}
+              check_every: {type: integer, minimum: 1, maximum: 100000}
 
   control:
     type: object

@@ -27,6 +27,8 @@ from .sections import (
     HeatingSettings,
     HiddenStudySettings,
     IdentificationSettings,
+    IdentificationStudySettings,
+    InformativeProtocolSettings,
     InverseNetwork,
     LawSettings,
     LinearBlockSettings,
@@ -44,6 +46,7 @@ from .sections import (
     SineProtocol,
     SMCSettings,
     SplitSettings,
+    StructureSettings,
     TemperatureSweepSettings,
     TestbedSettings,
 )
@@ -60,6 +63,8 @@ __all__ = [
     "HeatingSettings",
     "HiddenStudySettings",
     "IdentificationSettings",
+    "IdentificationStudySettings",
+    "InformativeProtocolSettings",
     "InverseNetwork",
     "LawSettings",
     "LinearBlockSettings",
@@ -79,6 +84,7 @@ __all__ = [
     "SimulationSettings",
     "SineProtocol",
     "SplitSettings",
+    "StructureSettings",
     "TemperatureSweepSettings",
     "TestbedSettings",
     "as_params",
@@ -99,6 +105,7 @@ class Settings:
     characteristics: CharacteristicsSettings
     figures: FiguresSettings
     identification: IdentificationSettings
+    identification_study: IdentificationStudySettings
     control: ControlSettings
     simulation: SimulationSettings
     seat: SeatSettings

@@ -70,6 +70,25 @@ def check_identification(s) -> None:
                             f"protocol.sine test ({', '.join(f'{v:.4g}' for v in speeds)} m/s)")  # fmt: skip
 
 
+def check_identification_study(s) -> None:
+    study = s.identification_study
+    proto = study.protocol
+    for group, needed in (("strokes", proto.STROKE_NEEDED), ("currents", proto.CURRENT_NEEDED)):
+        for name, spec in getattr(proto, group).items():
+            key = f"identification_study.protocol.{group}.{name}"
+            missing = [k for k in needed[spec["kind"]] if k not in spec]
+            if missing:
+                raise SettingsError(f"config key {key}: a {spec['kind']} entry needs {missing}")
+            for pair in ("band_Hz", "hold_s", "range_A"):
+                if pair in spec and spec[pair][0] >= spec[pair][1]:
+                    raise SettingsError(f"config key {key}.{pair}: the first value must be below the second")
+    if proto.ramp_s >= proto.duration_s:
+        raise SettingsError("config key identification_study.protocol.ramp_s: must be below its duration_s")
+    gru = study.structures.gru
+    if gru.check_every > gru.epochs:
+        raise SettingsError("config key identification_study.structures.gru.check_every: must not exceed its epochs")
+
+
 def check_simulation(s) -> None:
     sim = s.simulation
     if sim.current_range_A[0] >= sim.current_range_A[1]:
@@ -110,7 +129,15 @@ def check_rates(s) -> None:
         raise SettingsError("config key identification.decimate: the model sample time is not finite")
 
 
-CHECKS = (check_protocol, check_figures, check_identification, check_simulation, check_seat, check_rates)
+CHECKS = (
+    check_protocol,
+    check_figures,
+    check_identification,
+    check_identification_study,
+    check_simulation,
+    check_seat,
+    check_rates,
+)
 
 
 def check(settings) -> None:

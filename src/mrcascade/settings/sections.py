@@ -200,6 +200,68 @@ class IdentificationSettings:
 
 
 @dataclass(frozen=True)
+class InformativeProtocolSettings:
+    """The informative protocol (``identification_study.protocol``; :mod:`mrcascade.informative` types the
+    strokes and the current programmes)."""
+
+    duration_s: float
+    ramp_s: float
+    strokes: Mapping[str, Numbers]
+    currents: Mapping[str, Numbers]
+
+    STROKE_NEEDED: typing.ClassVar[dict[str, tuple[str, ...]]] = {
+        "sine": ("amplitude_mm", "frequency_Hz"), "constant_speed": ("amplitude_mm", "speed_m_s"),
+        "random": ("rms_mm", "band_Hz"),
+    }  # fmt: skip
+    CURRENT_NEEDED: typing.ClassVar[dict[str, tuple[str, ...]]] = {"steps": ("hold_s",), "multisine": ("band_Hz",)}
+
+
+@dataclass(frozen=True)
+class NarxGrid:
+    exogenous_lags: tuple[int, ...]
+    output_lags: tuple[int, ...]
+    n_hidden: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class LatentGrid:
+    exogenous_lags: tuple[int, ...]
+    latent_states: tuple[int, ...]
+    n_hidden: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class GruGrid:
+    hidden: tuple[int, ...]
+    window: int
+    epochs: int
+    learning_rate: float
+    check_every: int
+
+
+@dataclass(frozen=True)
+class StructureSettings:
+    """The model-structure study (``identification_study.structures``): its model rate, seed, training and
+    the candidates of each family."""
+
+    decimate: int
+    seed: int
+    weighted: bool
+    one_step: Numbers
+    free_run: Numbers
+    narx: NarxGrid
+    latent: LatentGrid
+    gru: GruGrid
+
+
+@dataclass(frozen=True)
+class IdentificationStudySettings:
+    protocol: InformativeProtocolSettings
+    training_kinds: tuple[str, ...]
+    structures: StructureSettings
+
+
+@dataclass(frozen=True)
 class LawSettings:
     form: str
     output_gain: str
