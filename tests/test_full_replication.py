@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results
+from mrcascade.regeneration import COMMITTED_PATTERNS, STUDY_RESULTS, committed_files, compare_results
 
 from .conftest import ROOT
 
@@ -73,4 +73,18 @@ def test_a_fresh_full_run_regenerates_every_committed_result(tmp_path):
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=2400)
     assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     comparison = compare_results(ROOT, copy)
+    assert comparison.identical, "\n" + comparison.report()
+
+
+@pytest.mark.timeout(5400)
+def test_a_fresh_run_of_the_study_targets_regenerates_the_study_tables(tmp_path):
+    # the identification study is beyond the default DAG (ERRATA.md E40-E42): its own targets, its own check
+    copy = copy_checkout(ROOT, tmp_path / "checkout")
+    committed = [rel for rel in STUDY_RESULTS if (ROOT / rel).is_file()]
+    assert committed, f"none of {STUDY_RESULTS} is committed"
+    cmd = [str(SNAKEMAKE), "--snakefile", str(copy / "Snakefile"), "--directory", str(copy),
+           "--profile", str(copy / "profiles" / "default"), *committed]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=5000)
+    assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    comparison = compare_results(ROOT, copy, only=committed)
     assert comparison.identical, "\n" + comparison.report()

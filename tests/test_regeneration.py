@@ -67,3 +67,17 @@ def test_compare_results_on_the_committed_tree(tmp_path):
     text = result.report()
     assert "1 table cell(s) differ" in text and "max_error_kN" in text and "9.99" in text
     assert "files that differ (bytes): paper_figs/fig11.png" in text
+
+
+def test_a_training_time_is_not_compared_and_a_study_table_only_on_request(tmp_path):
+    a = _csv(tmp_path / "a/results/tables/model_structures.csv", "family,nrmse,training_time_s\nnarx,0.1,3.2\n")
+    b = _csv(tmp_path / "b/results/tables/model_structures.csv", "family,nrmse,training_time_s\nnarx,0.1,4.9\n")
+    assert diff_tables(a, b) == []
+    rel = "results/tables/model_structures.csv"
+    assert compare_results(a.parents[2], b.parents[2], only=[rel]).identical
+    b.write_text("family,nrmse,training_time_s\nnarx,0.2,4.9\n")
+    (change,) = compare_results(a.parents[2], b.parents[2], only=[rel]).cells
+    assert (change.column, change.committed, change.produced) == ("nrmse", "0.1", "0.2")
+    assert compare_results(a.parents[2], b.parents[2]).identical  # a default run does not produce it
+    b.unlink()
+    assert compare_results(a.parents[2], b.parents[2], only=[rel]).only_committed == [rel]

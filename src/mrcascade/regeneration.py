@@ -15,6 +15,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 COMMITTED_PATTERNS = ("results/tables/*.csv", "results/REPLICATION.md", "results/figures/*.png", "paper_figs/*.png")
+# Committed tables of targets beyond the default DAG (the identification study, ERRATA.md E40-E42): a default run
+# does not produce them, a run of these targets does (tests/test_full_replication.py runs both).
+STUDY_RESULTS = (
+    "results/tables/identification_study.csv",
+    "results/tables/model_structures.csv",
+    "results/tables/measured_validation_structures.csv",
+    "results/tables/measured_learning_curve.csv",
+)
+# Columns that hold a wall-clock time: they depend on the machine and its load, and are not compared.
+VOLATILE_COLUMNS = frozenset({"training_time_s"})
 
 
 @dataclass(frozen=True)
@@ -85,7 +95,7 @@ def diff_tables(committed: str | os.PathLike, produced: str | os.PathLike, name:
         changes.append(CellChange(name, "(every row)", col, "column present", ""))
     for col in [c for c in h1 if c not in h0]:
         changes.append(CellChange(name, "(every row)", col, "", "column present"))
-    shared = [c for c in h0 if c in h1]
+    shared = [c for c in h0 if c in h1 and c not in VOLATILE_COLUMNS]
     for key, row in a.items():
         if key not in b:
             changes.append(CellChange(name, key, "(row)", ",".join(row), ""))
@@ -145,10 +155,18 @@ class Comparison:
         return "\n".join(lines)
 
 
-def compare_results(committed_root: str | os.PathLike, produced_root: str | os.PathLike) -> Comparison:
-    """Compare the committed results under ``committed_root`` with a regeneration under ``produced_root``."""
+def compare_results(
+    committed_root: str | os.PathLike, produced_root: str | os.PathLike, only: Sequence[str] | None = None
+) -> Comparison:
+    """Compare the committed results under ``committed_root`` with a regeneration under ``produced_root``:
+    the results of the default DAG (every committed file but :data:`STUDY_RESULTS`), or with ``only`` those
+    files (paths relative to the roots)."""
     a, b = Path(committed_root), Path(produced_root)
-    mine, theirs = committed_files(a), committed_files(b)
+
+    def selected(files: list[str]) -> list[str]:
+        return [f for f in files if f in only] if only is not None else [f for f in files if f not in STUDY_RESULTS]
+
+    mine, theirs = selected(committed_files(a)), selected(committed_files(b))
     cells, differing = [], []
     for rel in sorted(set(mine) & set(theirs)):
         if (a / rel).read_bytes() == (b / rel).read_bytes():
@@ -156,7 +174,7 @@ def compare_results(committed_root: str | os.PathLike, produced_root: str | os.P
         if rel.endswith(".csv"):
             found = diff_tables(a / rel, b / rel, rel)
             cells += found
-            if not found:  # same cells, other bytes (e.g. line endings)
+            if not found and not VOLATILE_COLUMNS & set(_read(a / rel)[0]):  # same cells, other bytes
                 differing.append(rel)
         else:
             differing.append(rel)
