@@ -16,6 +16,9 @@
 #                       Figs. 14-17)
 #   report.smk          the paper's numbers and claims against ours, the
 #                       one-page summary results/REPLICATION.md
+#   identification_study.smk  ours, not in the default DAG: an informative
+#                       protocol and the models trained on it, model
+#                       structures on the testbed and the measured damper
 
 from snakemake.utils import min_version
 
@@ -37,6 +40,7 @@ include: "workflow/rules/identification.smk"
 include: "workflow/rules/simulation.smk"
 include: "workflow/rules/experiments.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/identification_study.smk"
 
 
 rule all:

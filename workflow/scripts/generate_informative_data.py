@@ -1,0 +1,4 @@
+from mrcascade.stages.identification_study import generate_informative_data
+from mrcascade.workflow_support import run_rule
+
+run_rule(snakemake, generate_informative_data)

@@ -1,0 +1,4 @@
+from mrcascade.stages.identification_study import identification_study_table
+from mrcascade.workflow_support import run_rule
+
+run_rule(snakemake, identification_study_table)

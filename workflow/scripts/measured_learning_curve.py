@@ -1,0 +1,4 @@
+from mrcascade.stages.structures import measured_learning_curve_table
+from mrcascade.workflow_support import run_rule
+
+run_rule(snakemake, measured_learning_curve_table)

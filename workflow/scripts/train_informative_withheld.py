@@ -1,0 +1,4 @@
+from mrcascade.stages.identification_study import train_informative_withheld
+from mrcascade.workflow_support import run_rule
+
+run_rule(snakemake, train_informative_withheld)
