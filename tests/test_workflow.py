@@ -26,6 +26,7 @@ from mrcascade.data import read_parquet
 from mrcascade.recording import read_recording
 from mrcascade.recording_blueprint import read_layout
 from mrcascade.recording_layout import leaf_tabs
+from mrcascade.regeneration import STUDY_RESULTS
 
 from .conftest import ROOT
 from .test_recording import assert_readable, leaves
@@ -542,8 +543,9 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     page = (run / "results/REPLICATION.md").read_text()
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
     claims = pd.read_csv(run / "results/tables/claims.csv")
-    within = int(comparison["within_tolerance"].sum())
-    assert f"{within} of {int(comparison['ours'].notna().sum())} numbers the paper reports" in page
+    counted = comparison[comparison["kind"] != "alternative_reading"]  # another reading is not another number
+    within = int(counted["within_tolerance"].sum())
+    assert f"{within} of {int(counted['ours'].notna().sum())} numbers the paper reports" in page
     paper = claims[claims["section"].astype(str) != "baseline"]
     assert f"Of the paper's {len(paper)} qualitative claims: {int((paper['verdict'] == 'holds').sum())} holds" in page
     for quantity in comparison["quantity"]:
@@ -567,6 +569,8 @@ def test_the_report_holds_every_table_and_figure_with_a_caption(run, tmp_path):
     tables = {Path(p).name for p in (run / "results/tables").glob("*.csv")}
     assert tables <= {Path(p).name for p, _ in items}, "a table without a report entry"
     for path, caption in items:
+        if path in STUDY_RESULTS:  # beyond the default DAG: in the report of a run of the study targets
+            continue
         assert Path(path).name in html, path
         first_words = " ".join((ROOT / "workflow/report" / f"{caption}.rst").read_text().split()[:4])
         assert first_words in html, caption
