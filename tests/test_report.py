@@ -75,3 +75,9 @@ def test_an_alternative_reading_is_named_beside_the_count_not_in_it():
     text = report.comparison_summary(comparison)
     assert text.startswith("1 of 2 numbers the paper reports are within their band; outside: `b`")
     assert text.endswith("Read the other way (not counted): `a@free_run` outside.")
+
+
+def test_a_median_over_the_seeds_keeps_the_name_of_its_measure():
+    rows = [(f"t{k}", r, 1.0, "max_error_kN_median", "measured", True, True) for k, r in enumerate((2.4, 2.2, 2.6))]
+    text = report.headline(_comparison(rows))
+    assert "maximum errors (medians over the seeds) (`max_error_kN_median`) are above the paper's in 3 of 3" in text

@@ -102,8 +102,10 @@ def headline(comparison: pd.DataFrame) -> str:
     for s in misses.itertuples(index=False):
         side = "above" if s.median_ratio > 1 else "below"
         n_side = s.above if side == "above" else s.rows - s.above
-        parts.append(f"{MEASURES.get(s.measure, s.measure)} (`{s.measure}`) are {side} the paper's in {n_side} of "
-                     f"{s.rows} rows, median {s.median_ratio:.2g}x")  # fmt: skip
+        base = s.measure.removesuffix("_median")  # a seeded table's number is the median over the seeds
+        label = MEASURES.get(base, s.measure) + (" (medians over the seeds)" if base != s.measure else "")
+        parts.append(f"{label} (`{s.measure}`) are {side} the paper's in {n_side} of {s.rows} rows, median "
+                     f"{s.median_ratio:.2g}x")  # fmt: skip
     return text + " Systematic: " + "; ".join(parts) + "."
 
 
