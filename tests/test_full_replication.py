@@ -14,6 +14,7 @@ time, about 5 minutes on two cores).
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -76,6 +77,12 @@ def test_a_fresh_full_run_regenerates_every_committed_result(tmp_path):
     assert comparison.identical, "\n" + comparison.report()
 
 
+STUDY_TESTS = "MRCASCADE_STUDY_TESTS"  # set to 1 to run the study targets' regeneration check
+
+
+@pytest.mark.skipif(os.environ.get(STUDY_TESTS) != "1", reason=f"the study targets (identification study, model "
+                    f"structures, hidden-layer seeds) train for about an hour on two cores, beyond CI's budget; "
+                    f"{STUDY_TESTS}=1 runs them")  # fmt: skip
 @pytest.mark.timeout(5400)
 def test_a_fresh_run_of_the_study_targets_regenerates_the_study_tables(tmp_path):
     # the identification study is beyond the default DAG (ERRATA.md E40-E42): its own targets, its own check
