@@ -389,7 +389,7 @@ recordings:
   seat_views:                # the seat experiments (Section 5)
     Seat and road displacement: [seat_displacement_m, road_m, base_displacement_m]
     Seat acceleration: [seat_acceleration_m_s2]
-    Force: [force_N, force_desired_N, force_projected_N, band_low_current_N, band_high_current_N]
+    Force: [force_N, force_desired_N, force_projected_N]  # the band edges: views of their own, hidden at first
     Current: [current_eff_A, current_cmd_A]
     Stroke: [stroke_m, displacement_meas_m]            # the true stroke and the encoder's
     Piston velocity: [piston_velocity_m_s, velocity_meas_m_s]  # the true velocity and the DAQ's filtered one
