@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import logging
 import os
+import resource
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -98,7 +101,35 @@ def log_to(path: str | os.PathLike) -> logging.Logger:
         previous_hook(exc_type, exc, tb)
 
     sys.excepthook = log_uncaught
+    atexit.register(log_resources, log)
     return log
+
+
+RESOURCES_LINE = "resources: wall_s={wall:.2f} cpu_s={cpu:.2f} max_rss_mb={rss:.1f}"
+
+
+def process_seconds() -> float | None:
+    """Wall seconds since this process started (Linux: from /proc), or None where that is not known."""
+    try:
+        start_ticks = int(Path("/proc/self/stat").read_text().rpartition(")")[2].split()[19])
+        uptime_s = float(Path("/proc/uptime").read_text().split()[0])
+    except (OSError, ValueError, IndexError):
+        return None
+    return uptime_s - start_ticks / os.sysconf("SC_CLK_TCK")
+
+
+_IMPORTED = time.monotonic()
+
+
+def log_resources(log: logging.Logger) -> None:
+    """Log what the job used: its wall time since the process started, the CPU time of the process and its
+    children, and the peak resident memory of the largest of them (``benchmarks/rule_resources.py`` reads
+    the line from every job's log)."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+    rss_mb = max(own.ru_maxrss, children.ru_maxrss) / 1024  # kB on Linux
+    wall = process_seconds()
+    log.info(RESOURCES_LINE.format(wall=time.monotonic() - _IMPORTED if wall is None else wall, cpu=cpu, rss=rss_mb))
 
 
 def run_rule(snakemake, entry) -> None:
