@@ -18,8 +18,8 @@ rule calibrate_testbed:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1300,
+        runtime=6,
     script:
         "../scripts/calibrate_testbed.py"
 
@@ -40,8 +40,8 @@ rule heat_testbed:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1300,
+        runtime=5,
     script:
         "../scripts/heat_testbed.py"
 
@@ -62,8 +62,8 @@ rule generate_data:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=1500,
+        runtime=5,
     script:
         "../scripts/generate_data.py"
 
@@ -81,8 +81,8 @@ rule record_data:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=1500,
+        runtime=5,
     script:
         "../scripts/record_data.py"
 
@@ -104,8 +104,8 @@ rule validate_measured:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1400,
+        runtime=5,
     script:
         "../scripts/validate_measured.py"
 
@@ -124,7 +124,7 @@ rule table1:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/table1.py"
@@ -150,7 +150,7 @@ rule testbed_characteristics:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/testbed_characteristics.py"
@@ -172,7 +172,7 @@ rule fig02:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig02.py"
@@ -192,7 +192,7 @@ rule calibration_fit_figure:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=900,
         runtime=5,
     script:
         "../scripts/calibration_fit_figure.py"

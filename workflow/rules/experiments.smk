@@ -30,8 +30,8 @@ rule seat_experiments:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=2800,
+        runtime=7,
     script:
         "../scripts/seat_experiments.py"
 
@@ -59,8 +59,8 @@ rule seat_temperature_sweep:
         "../../envs/environment.yaml"
     threads: 1  # as one job, so it need not wait for both cores (its kernel still runs its experiments in parallel)
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/seat_temperature_sweep.py"
 
@@ -82,7 +82,7 @@ rule fig14:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -105,7 +105,7 @@ rule fig15:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -128,7 +128,7 @@ rule fig16:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_seat_bumps.py"
@@ -151,7 +151,7 @@ rule fig17:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_seat_bumps.py"
@@ -172,7 +172,7 @@ rule fig_temperature_sweep:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig_temperature_sweep.py"
@@ -192,7 +192,7 @@ rule record_seat:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
+        mem_mb=1700,
         runtime=5,
     script:
         "../scripts/record_simulation.py"

@@ -27,8 +27,8 @@ rule train_forward_model:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=20,
+        mem_mb=2100,
+        runtime=5,
     script:
         "../scripts/train_forward_model.py"
 
@@ -47,8 +47,8 @@ rule train_forward_withheld:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=20,
+        mem_mb=2000,
+        runtime=5,
     script:
         "../scripts/train_forward_withheld.py"
 
@@ -65,7 +65,7 @@ rule forward_model_table:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=500,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/forward_model_table.py"
@@ -87,7 +87,7 @@ rule fig05:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig05.py"
@@ -112,8 +112,8 @@ rule hidden_layer_trial:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=20,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/hidden_layer_trial.py"
 
@@ -131,7 +131,7 @@ rule hidden_layer_study:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/hidden_layer_study.py"
@@ -152,7 +152,7 @@ rule fig_hidden_layer:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=800,
         runtime=5,
     script:
         "../scripts/fig_hidden_layer.py"
@@ -175,7 +175,7 @@ rule fig06:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig06.py"
@@ -202,8 +202,8 @@ rule identify_linear_block:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1700,
+        runtime=5,
     script:
         "../scripts/identify_linear_block.py"
 
@@ -229,7 +229,7 @@ rule hammerstein_validation:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1700,
         runtime=5,
     script:
         "../scripts/hammerstein_validation.py"
@@ -248,7 +248,7 @@ rule fig07:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=900,
         runtime=5,
     script:
         "../scripts/fig07.py"
@@ -269,7 +269,7 @@ rule record_identification:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1500,
         runtime=5,
     script:
         "../scripts/record_identification.py"
@@ -294,8 +294,8 @@ rule train_measured_forward:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=20,
+        mem_mb=1700,
+        runtime=5,
     script:
         "../scripts/train_measured_forward.py"
 
@@ -323,8 +323,8 @@ rule train_inverse_model:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=20,
+        mem_mb=2200,
+        runtime=7,
     script:
         "../scripts/train_inverse_model.py"
 
@@ -344,7 +344,7 @@ rule fig09:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=900,
         runtime=5,
     script:
         "../scripts/fig09.py"

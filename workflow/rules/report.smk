@@ -16,7 +16,7 @@ rule paper_comparison:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=800,
         runtime=5,
     script:
         "../scripts/paper_comparison.py"
@@ -37,7 +37,7 @@ rule fig_paper_comparison:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=900,
         runtime=5,
     script:
         "../scripts/fig_paper_comparison.py"
@@ -55,7 +55,7 @@ rule claims:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=800,
         runtime=5,
     script:
         "../scripts/claims.py"
@@ -79,7 +79,7 @@ rule table_markdown:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=500,
+        mem_mb=800,
         runtime=5,
     script:
         "../scripts/table_markdown.py"
@@ -99,7 +99,7 @@ rule replication_summary:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=500,
+        mem_mb=800,
         runtime=5,
     script:
         "../scripts/replication_summary.py"

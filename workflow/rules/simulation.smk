@@ -21,7 +21,7 @@ rule controller_analysis:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/controller_analysis.py"
@@ -54,8 +54,8 @@ rule section4_simulation:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/section4_simulation.py"
 
@@ -80,8 +80,8 @@ rule five_frequency_study:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=1700,
+        runtime=5,
     script:
         "../scripts/five_frequency_study.py"
 
@@ -102,7 +102,7 @@ rule fig11:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig_tracking.py"
@@ -124,7 +124,7 @@ rule fig12:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig_tracking.py"
@@ -143,7 +143,7 @@ rule fig_five_frequency:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1000,
         runtime=5,
     script:
         "../scripts/fig_five_frequency.py"
@@ -165,7 +165,7 @@ rule record_simulation:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
+        mem_mb=1500,
         runtime=5,
     script:
         "../scripts/record_simulation.py"
