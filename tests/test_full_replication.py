@@ -14,47 +14,14 @@ time, about 5 minutes on two cores).
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import sys
-from pathlib import Path
-
 import pytest
 
 from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results
+from mrcascade.rule_resources import job_uses, shortfalls
 
-from .conftest import ROOT
+from .conftest import ROOT, copy_checkout
 
 pytestmark = [pytest.mark.full, pytest.mark.workflow]
-
-SNAKEMAKE = Path(sys.executable).parent / "snakemake"
-SKIP = {".venv", ".snakemake", ".git", "logs", ".pytest_cache", ".ruff_cache", "__pycache__"}
-
-
-def tracked_files(root: Path) -> list[str] | None:
-    """The files git tracks under ``root`` (relative paths), or None outside a git checkout."""
-    if not (root / ".git").exists() or shutil.which("git") is None:
-        return None
-    proc = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=False)
-    if proc.returncode != 0:
-        return None
-    return [p for p in proc.stdout.decode().split("\0") if p]
-
-
-def copy_checkout(root: Path, dest: Path) -> Path:
-    """``root``'s files without the committed results (and without environments and caches) in ``dest``."""
-    outputs = set(committed_files(root))
-    files = tracked_files(root)
-    if files is None:
-        files = [str(p.relative_to(root)) for p in root.rglob("*")
-                 if p.is_file() and not SKIP & set(p.relative_to(root).parts)]  # fmt: skip
-    for rel in files:
-        if rel in outputs or (rel.startswith(("results/", "paper_figs/")) and not rel.endswith("README.md")):
-            continue
-        target = dest / rel
-        target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(root / rel, target)
-    return dest
 
 
 def test_the_copy_holds_the_workflow_and_no_results(tmp_path):
@@ -66,11 +33,16 @@ def test_the_copy_holds_the_workflow_and_no_results(tmp_path):
 
 
 @pytest.mark.timeout(2700)
-def test_a_fresh_full_run_regenerates_every_committed_result(tmp_path):
-    copy = copy_checkout(ROOT, tmp_path / "checkout")
-    cmd = [str(SNAKEMAKE), "--snakefile", str(copy / "Snakefile"), "--directory", str(copy),
-           "--profile", str(copy / "profiles" / "default")]  # fmt: skip
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=2400)
-    assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    comparison = compare_results(ROOT, copy)
+def test_a_fresh_full_run_regenerates_every_committed_result(replicated_copy):
+    comparison = compare_results(ROOT, replicated_copy)
     assert comparison.identical, "\n" + comparison.report()
+
+
+@pytest.mark.timeout(2700)
+def test_every_job_of_the_full_run_stayed_within_its_declared_resources(replicated_copy):
+    """Every job logged what it used (wall time, CPU time, peak memory), and no job used more than its rule
+    declares (``runtime``; ``mem_mb`` with the job's own Snakemake counted): the values a scheduler places
+    the jobs by are measured, and stay sufficient when a rule changes."""
+    jobs = job_uses(replicated_copy)
+    assert len({j.rule for j in jobs}) >= 40, sorted({j.rule for j in jobs})
+    assert not shortfalls(jobs), "\n".join(shortfalls(jobs))
