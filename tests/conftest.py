@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import copy
-import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -19,12 +17,11 @@ from mrcascade.data import DamperData
 from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, forward_features
 from mrcascade.identification.scaling import MinMaxScaler
-from mrcascade.regeneration import committed_files
+from mrcascade.regeneration import copy_checkout
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
-SKIP = {".venv", ".snakemake", ".git", "logs", ".pytest_cache", ".ruff_cache", "__pycache__"}
 
 # Property tests (tests/test_properties.py) draw the same examples on every run of the same command
 # and on every machine: a failure in CI is a failure on a developer's machine.  (Hypothesis also draws
@@ -79,49 +76,6 @@ def random_frame():
 def random_net():
     """``random_net(frame, q, seed)``: a random forward network scaled to ``frame``."""
     return _random_net
-
-
-def tracked_files(root: Path) -> list[str] | None:
-    """The files git tracks under ``root`` (relative paths), or None outside a git checkout."""
-    if not (root / ".git").exists() or shutil.which("git") is None:
-        return None
-    proc = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=False)
-    if proc.returncode != 0:
-        return None
-    return [p for p in proc.stdout.decode().split("\0") if p]
-
-
-def copy_checkout(root: Path, dest: Path) -> Path:
-    """``root``'s files without the committed results (and without environments and caches) in ``dest``."""
-    outputs = set(committed_files(root))
-    files = tracked_files(root)
-    if files is None:
-        files = [str(p.relative_to(root)) for p in root.rglob("*")
-                 if p.is_file() and not SKIP & set(p.relative_to(root).parts)]  # fmt: skip
-    for rel in files:
-        if rel in outputs or (rel.startswith(("results/", "paper_figs/")) and not rel.endswith("README.md")):
-            continue
-        target = dest / rel
-        target.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copy2(root / rel, target)
-    return dest
-
-
-def clone_run(run: Path, dest: Path) -> Path:
-    """A copy of the finished run ``run`` in ``dest`` that Snakemake sees as up to date, and that a run in
-    ``dest`` cannot change: its outputs are hard links (a job removes or renames its outputs before writing,
-    never writes into them), everything else (Snakemake's metadata, logs) is copied."""
-    linked = {"results", "paper_figs"}
-    for path in sorted(run.rglob("*")):
-        rel = path.relative_to(run)
-        target = dest / rel
-        if path.is_dir() and not path.is_symlink():
-            target.mkdir(parents=True, exist_ok=True)
-        elif rel.parts[0] in linked and not path.is_symlink():
-            os.link(path, target)
-        elif rel.parts[:2] != (".snakemake", "locks"):
-            shutil.copy2(path, target, follow_symlinks=False)
-    return dest
 
 
 @pytest.fixture(scope="session")

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import pytest
 
-from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results
+from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results, copy_checkout
 from mrcascade.rule_resources import job_uses, shortfalls
 
-from .conftest import ROOT, copy_checkout
+from .conftest import ROOT
 
 pytestmark = [pytest.mark.full, pytest.mark.workflow]
 

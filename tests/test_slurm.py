@@ -17,9 +17,10 @@ from pathlib import Path
 
 import pytest
 
+from mrcascade.regeneration import clone_run
 from mrcascade.slurm_local import LocalSlurm, SlurmFailed, SlurmUnavailable, install_packages
 
-from .conftest import SNAKEMAKE, clone_run
+from .conftest import SNAKEMAKE
 
 pytestmark = [pytest.mark.full, pytest.mark.workflow, pytest.mark.slurm]
 

@@ -10,11 +10,17 @@ from __future__ import annotations
 
 import csv
 import os
+import shutil
+import subprocess
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 COMMITTED_PATTERNS = ("results/tables/*.csv", "results/REPLICATION.md", "results/figures/*.png", "paper_figs/*.png")
+# Committed, but measured wall times that no run of the DAG writes (benchmarks/monte_carlo_scaling.py does).
+MEASURED_FILES = ("results/tables/scaling.csv", "results/figures/scaling.png")
+# Not copied with a checkout: environments, caches, Snakemake's state, logs.
+SKIP = {".venv", ".snakemake", ".git", "logs", ".pytest_cache", ".ruff_cache", "__pycache__"}
 
 
 @dataclass(frozen=True)
@@ -105,7 +111,51 @@ def diff_tables(committed: str | os.PathLike, produced: str | os.PathLike, name:
 def committed_files(root: str | os.PathLike) -> list[str]:
     """Paths (relative to ``root``, sorted) of the committed results: tables, summary page, figures."""
     root = Path(root)
-    return sorted({str(p.relative_to(root)) for pattern in COMMITTED_PATTERNS for p in root.glob(pattern)})
+    found = {str(p.relative_to(root)) for pattern in COMMITTED_PATTERNS for p in root.glob(pattern)}
+    return sorted(found - set(MEASURED_FILES))
+
+
+def tracked_files(root: Path) -> list[str] | None:
+    """The files git tracks under ``root`` (relative paths), or None outside a git checkout."""
+    if not (root / ".git").exists() or shutil.which("git") is None:
+        return None
+    proc = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, check=False)
+    if proc.returncode != 0:
+        return None
+    return [p for p in proc.stdout.decode().split("\0") if p]
+
+
+def copy_checkout(root: Path, dest: Path) -> Path:
+    """``root``'s files without the committed results (and without environments and caches) in ``dest``."""
+    outputs = set(committed_files(root))
+    files = tracked_files(root)
+    if files is None:
+        files = [str(p.relative_to(root)) for p in root.rglob("*")
+                 if p.is_file() and not SKIP & set(p.relative_to(root).parts)]  # fmt: skip
+    for rel in files:
+        if rel in outputs or (rel.startswith(("results/", "paper_figs/")) and not rel.endswith("README.md")):
+            continue
+        target = dest / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(root / rel, target)
+    return dest
+
+
+def clone_run(run: Path, dest: Path) -> Path:
+    """A copy of the finished run ``run`` in ``dest`` that Snakemake sees as up to date, and that a run in
+    ``dest`` cannot change: its outputs are hard links (a job removes or renames its outputs before writing,
+    never writes into them), everything else (Snakemake's metadata, logs) is copied."""
+    linked = {"results", "paper_figs"}
+    for path in sorted(run.rglob("*")):
+        rel = path.relative_to(run)
+        target = dest / rel
+        if path.is_dir() and not path.is_symlink():
+            target.mkdir(parents=True, exist_ok=True)
+        elif rel.parts[0] in linked and not path.is_symlink():
+            os.link(path, target)
+        elif rel.parts[:2] != (".snakemake", "locks"):
+            shutil.copy2(path, target, follow_symlinks=False)
+    return dest
 
 
 @dataclass(frozen=True)
