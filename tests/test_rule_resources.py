@@ -10,7 +10,15 @@ import pytest
 import yaml
 
 from mrcascade import slurm_local
-from mrcascade.rule_resources import JOB_OVERHEAD_MB, job_uses, proposed, read_measurement, shortfalls, table
+from mrcascade.rule_resources import (
+    JOB_OVERHEAD_MB,
+    job_uses,
+    proposed,
+    read_measurement,
+    shard_resources,
+    shortfalls,
+    table,
+)
 from mrcascade.workflow_support import RESOURCES_LINE, log_resources
 
 from .conftest import ROOT
@@ -136,3 +144,11 @@ def test_the_profile_polls_with_squeue_within_what_squeue_remembers():
     assert 3 * profile["slurm-init-seconds-before-status-checks"] <= 300, "SLURM's default MinJobAge"
     assert set(profile["default-resources"]) == {"slurm_account", "slurm_partition"}
     assert "cores" not in profile, "cores would cap the jobs running at once on the whole cluster"
+
+
+def test_a_shard_asks_for_more_as_it_holds_more_seeds_and_covers_what_was_measured():
+    one, twenty, fifty = (shard_resources(10_000, s) for s in (1, 20, 50))
+    assert one[0] * 60 >= 50 and one[1] >= 890 + JOB_OVERHEAD_MB  # the SLURM test's shards: at most 50 s, 890 MB
+    assert twenty[0] * 60 >= 181 and twenty[1] >= 2330 + JOB_OVERHEAD_MB  # the full run's one shard of 20
+    assert one < twenty < fifty
+    assert shard_resources(2, 20) == shard_resources(2, 2), "a shard holds at most every seed"

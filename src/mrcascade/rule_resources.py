@@ -28,6 +28,22 @@ MEMORY_FACTOR = 1.5
 JOB_OVERHEAD_MB = 500
 
 
+# A Monte Carlo shard job grows with its seeds S (``monte_carlo.seeds_per_shard``).  Measured on the 2-core
+# machine (shared with other work) at S = 1 (the SLURM test's shards: 23-50 s, 760-890 MB) and S = 20 (the full
+# run: 181 s, 2330 MB), rounded up: wall = 50 s + 9 s per seed on its 2 threads; peak = 890 MB + 76 MB per
+# seed after the first (linear beyond S = 20 too, which errs on the large side).
+SHARD_FIXED_S = 50.0
+SHARD_PER_SEED_S = 9.0
+SHARD_BASE_MB = 890.0
+SHARD_PER_SEED_MB = 76.0
+
+
+def shard_resources(seeds: int, seeds_per_shard: int) -> tuple[int, int]:
+    """(runtime [min], mem_mb) of a Monte Carlo shard job: :func:`proposed` of its measured cost model."""
+    s = max(1, min(seeds, seeds_per_shard))
+    return proposed(SHARD_FIXED_S + s * SHARD_PER_SEED_S, SHARD_BASE_MB + (s - 1) * SHARD_PER_SEED_MB)
+
+
 @dataclass(frozen=True)
 class JobUse:
     """One job of a run: its rule, log file, what the rule declared and what the job used."""

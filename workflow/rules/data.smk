@@ -18,7 +18,7 @@ rule calibrate_testbed:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=1300,
+        mem_mb=1400,
         runtime=6,
     script:
         "../scripts/calibrate_testbed.py"
@@ -124,7 +124,7 @@ rule table1:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1300,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/table1.py"
@@ -172,7 +172,7 @@ rule fig02:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1100,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig02.py"
@@ -192,7 +192,7 @@ rule calibration_fit_figure:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=900,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/calibration_fit_figure.py"

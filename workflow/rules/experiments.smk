@@ -24,8 +24,8 @@ rule passive_sweep:
     priority: 10  # on the critical path: the experiments and the seeds wait for the passive baselines
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/passive_sweep.py"
 
@@ -53,7 +53,7 @@ rule seat_experiments:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2800,
+        mem_mb=3100,
         runtime=7,
     script:
         "../scripts/seat_experiments.py"
@@ -103,7 +103,7 @@ rule fig14:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1200,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -126,7 +126,7 @@ rule fig15:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1300,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -193,7 +193,7 @@ rule fig_temperature_sweep:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_temperature_sweep.py"
@@ -213,7 +213,7 @@ rule record_seat:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1700,
+        mem_mb=2000,
         runtime=5,
     script:
         "../scripts/record_simulation.py"

@@ -28,7 +28,7 @@ rule train_forward_model:
     threads: 1
     resources:
         mem_mb=2100,
-        runtime=5,
+        runtime=6,
     script:
         "../scripts/train_forward_model.py"
 
@@ -47,7 +47,7 @@ rule train_forward_withheld:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=2100,
         runtime=5,
     script:
         "../scripts/train_forward_withheld.py"
@@ -87,7 +87,7 @@ rule fig05:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig05.py"
@@ -156,9 +156,9 @@ rule hidden_layer_trial_seeded:
     conda:
         "../../envs/environment.yaml"
     threads: 1
-    resources:
-        mem_mb=3000,
-        runtime=20,
+    resources:  # as hidden_layer_trial, whose script it runs (measured there)
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/hidden_layer_trial.py"
 
@@ -180,8 +180,8 @@ rule hidden_layer_seeds:
     conda:
         "../../envs/environment.yaml"
     threads: 1
-    resources:
-        mem_mb=1000,
+    resources:  # as hidden_layer_study, the same gather (measured there)
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/hidden_layer_seeds.py"
@@ -202,7 +202,7 @@ rule fig_hidden_layer:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=800,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_hidden_layer.py"
@@ -225,7 +225,7 @@ rule fig06:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig06.py"
@@ -298,7 +298,7 @@ rule fig07:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=900,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig07.py"
@@ -374,7 +374,7 @@ rule train_inverse_model:
     threads: 1
     resources:
         mem_mb=2200,
-        runtime=7,
+        runtime=8,
     script:
         "../scripts/train_inverse_model.py"
 
@@ -394,7 +394,7 @@ rule fig09:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=900,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig09.py"

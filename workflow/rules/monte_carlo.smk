@@ -1,6 +1,11 @@
 # Stage 5: every Section 4 simulation and seat experiment repeated over seeds (one shard of seeds per job), the
 # seeds gathered, and the tables of Sections 4 and 5 with their statistics over the seeds (ERRATA.md, E35).
 
+from mrcascade.rule_resources import shard_resources
+
+# A shard's runtime and memory grow with its seeds (measured cost model, docs/slurm.md).
+SHARD_RUNTIME_MIN, SHARD_MEM_MB = shard_resources(SETTINGS.monte_carlo.seeds, SETTINGS.monte_carlo.seeds_per_shard)
+
 
 rule calibration_uncertainty:
     input:
@@ -21,7 +26,7 @@ rule calibration_uncertainty:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/calibration_uncertainty.py"
@@ -57,8 +62,8 @@ rule monte_carlo_shard:
     priority: 10  # the longest job: start it as soon as its inputs exist
     threads: 2
     resources:
-        mem_mb=3000,
-        runtime=30,
+        mem_mb=SHARD_MEM_MB,
+        runtime=SHARD_RUNTIME_MIN,
     script:
         "../scripts/monte_carlo_shard.py"
 
@@ -76,7 +81,7 @@ rule monte_carlo:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/monte_carlo_gather.py"
@@ -111,7 +116,7 @@ rule seed_tables:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/seed_tables.py"
@@ -132,7 +137,7 @@ rule fig_monte_carlo:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_monte_carlo.py"
@@ -151,7 +156,7 @@ rule fig_passive_sweep:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_passive_sweep.py"

@@ -16,7 +16,7 @@ rule paper_comparison:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=800,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/paper_comparison.py"
@@ -37,7 +37,7 @@ rule fig_paper_comparison:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=900,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_paper_comparison.py"
@@ -59,7 +59,7 @@ rule claims:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=800,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/claims.py"
@@ -83,7 +83,7 @@ rule table_markdown:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=800,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/table_markdown.py"
@@ -103,7 +103,7 @@ rule replication_summary:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=800,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/replication_summary.py"

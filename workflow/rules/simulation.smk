@@ -80,7 +80,7 @@ rule five_frequency_study:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1700,
+        mem_mb=1800,
         runtime=5,
     script:
         "../scripts/five_frequency_study.py"
@@ -102,7 +102,7 @@ rule fig11:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_tracking.py"
@@ -124,7 +124,7 @@ rule fig12:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_tracking.py"
@@ -143,7 +143,7 @@ rule fig_five_frequency:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_five_frequency.py"
@@ -165,7 +165,7 @@ rule record_simulation:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=1500,
+        mem_mb=1600,
         runtime=5,
     script:
         "../scripts/record_simulation.py"
