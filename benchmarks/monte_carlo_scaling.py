@@ -8,12 +8,13 @@ throwaway single-node SLURM (``mrcascade.slurm_local``, profiles/slurm with a 2 
 writes ``results/tables/scaling.csv`` (one row per case) and ``results/figures/scaling.png``, and prints the
 fitted cost model and the projection of the README:
 
-- per shard job, from Snakemake's job times: ``d(S) = f + S * t_seed`` (least squares over the local cases):
-  ``t_seed`` the core-seconds per seed, ``f`` the fixed cost of a job (starting Python, loading the models);
+- per shard job, from Snakemake's job times: ``d(S) = f + S * t`` (least squares over the local cases): ``t``
+  the wall seconds per seed of a shard job on its ``threads`` cores (``t * threads`` core-seconds per seed),
+  ``f`` the fixed cost of a job (starting Python, loading the models and the compiled kernels);
 - scheduler overhead per job: ``o = (T_slurm - T_local) / waves`` for the same N and S, where ``waves =
   ceil(jobs / slots)`` and ``slots`` the shard jobs the 2 cores run at once;
-- on K nodes of c cores: ``T(N) = ceil(N / S / (K * c / threads)) * (f + o + S * t_seed)``, and the overhead
-  share ``(f + o) / (f + o + S * t_seed)`` stays under 5 % for ``S >= 19 * (f + o) / t_seed``.
+- on K nodes of c cores: ``T(N) = ceil(N / S / (K * c / threads)) * (f + o + S * t)``, and the overhead share
+  ``(f + o) / (f + o + S * t)`` stays under 5 % for ``S >= 19 * (f + o) / t``.
 
 Usage::
 
@@ -46,6 +47,7 @@ SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 TARGET = "results/tables/monte_carlo.csv"
 SHARD_RULE = "monte_carlo_shard"
 CORES = 2
+SHARD_THREADS = 2  # the shard rule's threads: the shards run one at a time on 2 cores
 FIELDS = ["executor", "seeds", "seeds_per_shard", "jobs", "wall_s", "seeds_per_s", "core_s_per_seed",
           "shard_job_s_mean", "overhead_per_job_s"]  # fmt: skip
 
@@ -88,17 +90,19 @@ def shard_job_seconds(workdir: Path) -> list[float]:
 
 def one_case(upstream: Path, scratch: Path, executor: str, seeds: int, per_shard: int) -> dict:
     work = clone_run(upstream, scratch / f"{executor}-{seeds}-{per_shard}")
-    config = ["--config", f"monte_carlo={{seeds: {seeds}, seeds_per_shard: {per_shard}}}"]
+    configfile = scratch / f"{executor}-{seeds}-{per_shard}.yaml"
+    configfile.write_text(f"monte_carlo:\n  seeds: {seeds}\n  seeds_per_shard: {per_shard}\n")
+    config = ["--configfile", str(configfile)]
     if executor == "local":
         profile = ["--profile", str(work / "profiles" / "default"), "--cores", str(CORES)]
     else:
         profile = ["--workflow-profile", str(work / "profiles" / "slurm"),
                    "--slurm-init-seconds-before-status-checks", "2", "--latency-wait", "5"]  # fmt: skip
-    wall = snakemake(work, *profile, *config, TARGET)
+    wall = snakemake(work, TARGET, *profile, *config)
     durations = shard_job_seconds(work)
     row = {"executor": executor, "seeds": seeds, "seeds_per_shard": per_shard, "jobs": len(durations),
            "wall_s": round(wall, 2), "seeds_per_s": round(seeds / wall, 4),
-           "core_s_per_seed": round(sum(durations) / seeds, 4),
+           "core_s_per_seed": round(SHARD_THREADS * sum(durations) / seeds, 4),
            "shard_job_s_mean": round(float(np.mean(durations)), 3) if durations else math.nan,
            "overhead_per_job_s": math.nan}  # fmt: skip
     print(f"  {executor:5s} N={seeds:4d} S={per_shard:3d}: {len(durations):3d} jobs, {wall:7.1f} s", flush=True)
@@ -112,22 +116,23 @@ def fit_and_project(rows: list[dict]) -> list[str]:
     for r in rows:
         twin = local.get((r["seeds"], r["seeds_per_shard"]))
         if r["executor"] == "slurm" and twin and r["jobs"]:
-            waves = math.ceil(r["jobs"] / CORES)
+            waves = math.ceil(r["jobs"] / (CORES // SHARD_THREADS))
             r["overhead_per_job_s"] = round((r["wall_s"] - twin["wall_s"]) / waves, 3)
             overheads.append(r["overhead_per_job_s"])
     sizes = np.array([r["seeds_per_shard"] for r in local.values() for _ in range(r["jobs"])], dtype=float)
     means = np.array([r["shard_job_s_mean"] for r in local.values() for _ in range(r["jobs"])], dtype=float)
-    t_seed, f = np.polyfit(sizes, means, 1) if len(set(sizes)) > 1 else (means.mean() / sizes.mean(), 0.0)
+    t, f = np.polyfit(sizes, means, 1) if len(set(sizes)) > 1 else (means.mean() / sizes.mean(), 0.0)
     o = float(np.median(overheads)) if overheads else 0.0
-    s_min = math.ceil(19 * (f + o) / t_seed)
-    lines = [f"shard job: d(S) = {f:.2f} s + S * {t_seed:.3f} s; SLURM overhead per job o = {o:.2f} s "
+    s_min = math.ceil(19 * (f + o) / t)
+    lines = [f"shard job: d(S) = {f:.2f} s + S * {t:.3f} s ({SHARD_THREADS} threads); SLURM overhead per job "
+             f"o = {o:.2f} s "
              f"(median of {len(overheads)} cases)",
-             f"overhead under 5 % for S >= 19 (f + o) / t_seed = {s_min} seeds per shard"]  # fmt: skip
+             f"overhead under 5 % for S >= 19 (f + o) / t = {s_min} seeds per shard"]  # fmt: skip
     for n in (10**4, 10**5):
         for nodes, cores in ((1, 32), (10, 32), (50, 32)):
             shard = max(s_min, 1)
-            waves = math.ceil(n / shard / (nodes * cores))
-            total = waves * (f + o + shard * t_seed)
+            waves = math.ceil(n / shard / (nodes * cores // SHARD_THREADS))
+            total = waves * (f + o + shard * t)
             lines.append(f"N = {n:>6d} on {nodes:2d} nodes x {cores} cores, S = {shard}: {total / 60:8.1f} min")
     return lines
 
