@@ -186,6 +186,34 @@ identification:
   validation:                # Hammerstein validation (Section 2.3, Fig. 7)
     peak_speed_m_s: 0.131    # the tests at this peak piston speed, all currents [m/s]
 
+identification_study:
+  # Identification that holds where the controller uses it (ours, not the paper's; ERRATA.md E40-E42).  Not in
+  # the default DAG: the targets results/tables/identification_study.csv and results/tables/model_structures.csv.
+  protocol:                  # the informative protocol, on the testbed at room temperature (every stroke x programme)
+    duration_s: 6.0          # each test [s]
+    ramp_s: 0.5              # the sinusoidal and random strokes ramp in from rest over this [s]
+    strokes:                 # piston strokes: sine (amplitude, frequency), constant_speed (amplitude, speed, reversal)
+      lockup: {kind: sine, amplitude_mm: 1.0, frequency_Hz: 1.0}      # 6 mm/s peak: the piston nearly locked
+      small: {kind: sine, amplitude_mm: 4.0, frequency_Hz: 2.0}       # 50 mm/s
+      seat: {kind: sine, amplitude_mm: 12.0, frequency_Hz: 1.0}       # 75 mm/s, the seat's stroke
+      large: {kind: sine, amplitude_mm: 40.0, frequency_Hz: 1.0}      # 0.25 m/s, as the Section 4 motion
+      slow_legs: {kind: constant_speed, amplitude_mm: 5.0, speed_m_s: 0.01, reversal_s: 0.02}   # slow reversals
+      fast_legs: {kind: constant_speed, amplitude_mm: 20.0, speed_m_s: 0.1, reversal_s: 0.02}
+      random: {kind: random, rms_mm: 4.0, band_Hz: [0.3, 4.0]}       # band-limited random stroke, like a seat's
+    currents:                # current programmes, each under every stroke
+      steps: {kind: steps, range_A: [0.0, 1.0], hold_s: [0.01, 0.2]}               # random levels and holds
+      multisine: {kind: multisine, range_A: [0.0, 1.0], band_Hz: [0.2, 25.0], lines: 30}  # within the driver's 30 Hz
+  training_kinds: [sine, informative]   # the rich model: the paper's sinusoids and the informative tests
+  structures:                # model structures beside the 4-12-1 network, each family selected on validation (E41)
+    decimate: 5              # on the testbed the study runs at 200 Hz, as the hidden-layer trial (E18)
+    seed: 1
+    weighted: true           # each test's squared error weighted by its inverse mean square force (its NRMSE^2)
+    one_step: {max_epochs: 200, max_fail: 6}     # the start without force feedback, one step ahead, early-stopped
+    free_run: {max_epochs: 200, max_fail: 20}    # free-run LM, the best validation epoch kept
+    narx: {exogenous_lags: [1, 2, 3], output_lags: [1, 2], n_hidden: [12]}     # input and force lags
+    latent: {exogenous_lags: [1, 2], latent_states: [1], n_hidden: [12, 20]}   # a second fed-back state
+    gru: {hidden: [16], window: 200, epochs: 1000, learning_rate: 0.02, check_every: 20}   # window [samples]
+
 control:
   # The lower-level triple-step controller (Section 3.2; ERRATA.md, E21).
   gains: {k0: 3994.0, k1: 2496.0, k2: 2000.0}   # the paper's gains: k0 [1/s^2], k1 [1/s], k2 [1/s]
@@ -281,28 +309,88 @@ monte_carlo:
   confidence: 0.95           # of the Wilson interval of a claim's share of seeds [-]
 
 recordings:
-  # Views of the blueprint embedded in every .rrd file: title -> channels.
-  views:
-    "Force (N)": [force_N, force_true_N, force_damper_N]
-    "Displacement (m)": [displacement_m, displacement_true_m]
-    "Velocity (m/s)": [velocity_m_s, velocity_true_m_s]
-    "Current (A)": [current_cmd_A, current_eff_A]
-    "Temperature (degC)": [temperature_C]
-  identification_views:      # views of the identification recordings (channels absent from a file are skipped)
-    "Force (N)": [force_N, one_step_N, free_run_N, static_N, hammerstein_N, desired_N]
-    "Current (A)": [current_A, current_true_A, current_cmd_A]
-    "Piston": [displacement_m, velocity_m_s]
-  seat_views:                # views of the seat-experiment recordings
-    "Road (m)": [road_m, base_displacement_m, seat_displacement_m, stroke_m]
-    "Seat acceleration (m/s^2)": [seat_acceleration_m_s2]
-    "Force (N)": [force_desired_N, force_smc_N, force_N, force_meas_N]
-    "Current (A)": [current_cmd_A, current_eff_A]
-    "Temperature (degC)": [temperature_C]
-    "Piston velocity (m/s)": [piston_velocity_m_s]
-  simulation_views:          # views of the simulation recordings
-    "Force (N)": [force_ref_N, force_N, force_meas_N, band_low_N, band_high_N]
-    "Error (N)": [error_N]
-    "Law (N)": [u0_N, u1_N, u2_N, u_N, static_force_N]
-    "Current (A)": [current_A]
-    "States": [x1_hat_Ns2, x2_hat_Ns]
-    "Piston": [displacement_m, velocity_m_s]
+  # The unit of every column a recording may plot or show (column -> unit).  A numeric column of a recorded
+  # file that is not named here stops its record_* rule: a unit is never guessed, and a view never mixes two.
+  units:
+    force_N: N
+    force_true_N: N
+    force_damper_N: N
+    force_meas_N: N
+    force_ref_N: N
+    force_desired_N: N
+    force_smc_N: N
+    desired_N: N
+    one_step_N: N
+    free_run_N: N
+    static_N: N
+    hammerstein_N: N
+    band_low_N: N
+    band_high_N: N
+    force_projected_N: N
+    band_low_current_N: N
+    band_high_current_N: N
+    error_N: N
+    u0_N: N
+    u1_N: N
+    u2_N: N
+    u_N: N
+    static_force_N: N
+    x1_hat_Ns2: "N·s²"
+    x2_hat_Ns: "N·s"
+    displacement_m: m
+    displacement_true_m: m
+    road_m: m
+    base_displacement_m: m
+    seat_displacement_m: m
+    stroke_m: m
+    displacement_meas_m: m
+    amplitude_m: m
+    velocity_m_s: m/s
+    velocity_true_m_s: m/s
+    base_velocity_m_s: m/s
+    seat_velocity_m_s: m/s
+    piston_velocity_m_s: m/s
+    velocity_meas_m_s: m/s
+    sigma_m_s: m/s
+    seat_acceleration_m_s2: "m/s²"
+    smc_gain_m_s2: "m/s²"
+    current_A: A
+    current_cmd_A: A
+    current_eff_A: A
+    current_true_A: A
+    current_level_A: A
+    temperature_C: "°C"
+    frequency_Hz: Hz
+  # Test conditions: a listed column that is constant within every test of a file is shown as text in the
+  # test's tab instead of being plotted (a listed column that varies, e.g. the inverse model's current_A, is a
+  # channel like any other).
+  conditions: [condition, kind, frequency_Hz, amplitude_m, current_level_A, current_A]
+  # The views of each kind of recording, in order: title -> channels, one unit per view (the unit is added to
+  # the title).  Each scenario tab holds these views with every run of the scenario; a channel of a file that
+  # no view names gets a view of its own, hidden at first.  See docs/recording.md.
+  views:                     # the data sets (room, hot, heating)
+    Force: [force_N, force_true_N, force_damper_N]
+    Displacement: [displacement_m, displacement_true_m]
+    Velocity: [velocity_m_s, velocity_true_m_s]
+    Current: [current_cmd_A, current_eff_A]
+    Temperature: [temperature_C]
+  identification_views:      # the models against the data (forward, ablation, hammerstein, inverse)
+    Force: [force_N, desired_N, one_step_N, free_run_N, static_N, hammerstein_N]
+    Current: [current_A, current_true_A]
+    Displacement: [displacement_m]
+    Velocity: [velocity_m_s]
+  simulation_views:          # the Section 4 simulations (Figs. 11-12, the five-frequency study)
+    Force: [force_N, force_ref_N, band_low_N, band_high_N]
+    Tracking error: [error_N]
+    Current: [current_A]
+    Control force u: [u_N]
+    Piston displacement: [displacement_m]
+    Piston velocity: [velocity_m_s]
+  seat_views:                # the seat experiments (Section 5)
+    Seat and road displacement: [seat_displacement_m, road_m, base_displacement_m]
+    Seat acceleration: [seat_acceleration_m_s2]
+    Force: [force_N, force_desired_N, force_projected_N, band_low_current_N, band_high_current_N]
+    Current: [current_eff_A, current_cmd_A]
+    Stroke: [stroke_m, displacement_meas_m]            # the true stroke and the encoder's
+    Piston velocity: [piston_velocity_m_s, velocity_meas_m_s]  # the true velocity and the DAQ's filtered one
+    Temperature: [temperature_C]

@@ -14,12 +14,21 @@ time, about 5 minutes on two cores).
 
 from __future__ import annotations
 
+import subprocess
+
 import pytest
 
-from mrcascade.regeneration import COMMITTED_PATTERNS, committed_files, compare_results, copy_checkout
+from mrcascade.regeneration import (
+    COMMITTED_PATTERNS,
+    STUDY_RESULTS,
+    clone_run,
+    committed_files,
+    compare_results,
+    copy_checkout,
+)
 from mrcascade.rule_resources import job_uses, shortfalls
 
-from .conftest import ROOT
+from .conftest import ROOT, SNAKEMAKE
 
 pytestmark = [pytest.mark.full, pytest.mark.workflow]
 
@@ -46,3 +55,18 @@ def test_every_job_of_the_full_run_stayed_within_its_declared_resources(replicat
     jobs = job_uses(replicated_copy)
     assert len({j.rule for j in jobs}) >= 40, sorted({j.rule for j in jobs})
     assert not shortfalls(jobs), "\n".join(shortfalls(jobs))
+
+
+@pytest.mark.timeout(5400)
+def test_a_fresh_run_of_the_study_targets_regenerates_the_study_tables(replicated_copy, tmp_path):
+    # the identification study is beyond the default DAG (ERRATA.md E40-E42): its own targets, its own check,
+    # on a clone of the session's full run (the upstream is not built a second time)
+    copy = clone_run(replicated_copy, tmp_path / "checkout")
+    committed = [rel for rel in STUDY_RESULTS if (ROOT / rel).is_file()]
+    assert committed, f"none of {STUDY_RESULTS} is committed"
+    cmd = [str(SNAKEMAKE), "--snakefile", str(copy / "Snakefile"), "--directory", str(copy),
+           "--profile", str(copy / "profiles" / "default"), *committed]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=5000)
+    assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    comparison = compare_results(ROOT, copy, only=committed)
+    assert comparison.identical, "\n" + comparison.report()

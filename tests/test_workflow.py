@@ -24,10 +24,16 @@ import pytest
 from mrcascade.control.lower import registered, tracking_controllers
 from mrcascade.data import read_parquet
 from mrcascade.recording import read_recording
+from mrcascade.recording_blueprint import read_layout
+from mrcascade.recording_layout import leaf_tabs
+from mrcascade.regeneration import STUDY_RESULTS
 
 from .conftest import ROOT
+from .test_recording import assert_readable, leaves
 
-pytestmark = pytest.mark.workflow
+# The first test of the module also builds the reduced DAG (its module fixture: 2-3 minutes on two cores, each
+# Snakemake call bounded by its own subprocess timeout), hence the longer limit than the suite's 300 s.
+pytestmark = [pytest.mark.workflow, pytest.mark.timeout(900)]
 
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 TEST_CONFIG = ROOT / ".test" / "config.yaml"
@@ -153,6 +159,15 @@ EXPECTED = [
     "results/experiments/seat.parquet",
     *(f"paper_figs/fig{k}.{ext}" for k in (14, 15, 16, 17) for ext in ("pdf", "png")),
     "results/recordings/seat_experiments.rrd",
+    "results/tables/passive_sweep.csv",
+    "results/figures/passive_sweep.png",
+    "results/experiments/seat_nominal.csv",
+    "results/testbed/calibration_uncertainty.json",
+    "results/tables/calibration_uncertainty.csv",
+    "results/monte_carlo/shard_0.parquet",
+    "results/monte_carlo/shard_1.parquet",  # .test/config.yaml: 3 seeds, 2 per shard
+    "results/tables/monte_carlo.csv",
+    "results/figures/monte_carlo.png",
     "results/tables/paper_comparison.csv",
     "results/tables/paper_comparison.md",
     "results/figures/paper_comparison.png",
@@ -246,8 +261,9 @@ RECORDINGS = [  # recording, the results file it is made from, the config key of
 @pytest.mark.parametrize(("name", "source", "views_key"), RECORDINGS, ids=[r[0] for r in RECORDINGS])
 def test_every_recording_verifies_and_holds_its_results_file(run, default_config, name, source, views_key):
     """Every series of the recording equals its column of the results file (every n-th sample where the
-    recording is thinned), every run is recorded with every channel its views name, and ``rerun rrd
-    verify`` accepts the file."""
+    recording is thinned), every run is recorded with every numeric column but the test conditions (static
+    values instead), ``rerun rrd verify`` accepts the file, and its blueprint has one tab per scenario whose
+    views each show one unit, the configured ones visible."""
     import rerun as rr
 
     rec = run / f"results/recordings/{name}.rrd"
@@ -256,13 +272,16 @@ def test_every_recording_verifies_and_holds_its_results_file(run, default_config
     assert verify.returncode == 0, verify.stderr
     frame = pd.read_parquet(run / source)
     series = read_recording(rec)
-    viewed = {c for cols in default_config["recordings"][views_key].values() for c in cols} & set(frame.columns)
-    assert viewed
+    cfg = default_config["recordings"]
+    constant = frame.groupby("test_id")[[c for c in cfg["conditions"] if c in frame.columns]].nunique() <= 1
+    conditions = [c for c in constant.columns if constant[c].all()]
+    numeric = [c for c in frame.columns
+               if c not in ("test_id", "time_s", *conditions) and pd.api.types.is_numeric_dtype(frame[c])]  # fmt: skip
     checked = 0
     for test_id, rows in frame.groupby("test_id", sort=False):
         entity = f"/{rr.escape_entity_path_part(str(test_id))}"
         channels = {key.rsplit("/", 1)[1]: tv for key, tv in series.items() if key.rsplit("/", 1)[0] == entity}
-        assert viewed <= set(channels), f"{name}: {test_id} lacks {sorted(viewed - set(channels))}"
+        assert set(channels) == {c for c in numeric if rows[c].notna().any()}, f"{name}: {test_id}"
         for channel, (t, v) in channels.items():
             step = round(len(rows) / len(t))
             col = rows[channel].to_numpy(dtype=float)[::step]
@@ -271,6 +290,11 @@ def test_every_recording_verifies_and_holds_its_results_file(run, default_config
             checked += 1
     assert len({k.rsplit("/", 1)[0] for k in series}) == frame["test_id"].nunique()
     assert checked >= frame["test_id"].nunique()
+    tree = assert_readable(rec, cfg["units"])
+    assert len(leaves(tree)) == len({str(t).rpartition("/")[0] or str(t) for t in frame["test_id"].unique()})
+    for tab in leaf_tabs(read_layout(rec)[1]):
+        visible = [v["quantity"] for v in tab["views"] if v["visible"]]
+        assert visible and set(visible) <= set(cfg[views_key]), f"{name}: {tab['scenario']}"
 
 
 def test_tables_have_the_promised_columns(run):
@@ -312,11 +336,23 @@ def test_tables_have_the_promised_columns(run):
         assert t["road"].tolist() == ["sine", "random"]
         assert t["paper_max_error_kN"].notna().all() and (t["max_error_kN"] > 0).all()
     comfort = pd.read_csv(run / "results/tables/ride_comfort.csv")
-    assert len(comfort) == 2 * 4 * len(registered()) and list(comfort["controller"].unique()) == registered()
+    controllers_seat = [*registered(), "passive_best"]  # every controller, and the passive seat at its best current
+    assert len(comfort) == 2 * 4 * len(controllers_seat) and list(comfort["controller"].unique()) == controllers_seat
     assert (comfort["wk_rms_accel_m_s2"] > 0).all() and (comfort["piston_speed_max_m_s"] > 0).all()
     claims = pd.read_csv(run / "results/tables/claims.csv").set_index("id")
     seat = claims[claims.index.str.startswith("seat_")]
-    assert len(seat) == 8 and set(seat["verdict"]) <= {"holds", "does not hold"}
+    assert len(seat) == 10 and set(seat["verdict"]) <= {"holds", "does not hold", "undecided"}
+    assert (seat["seeds"] == 3).all() and seat["seeds_holding"].between(0, 3).all()
+    assert (seat["ci_low"] <= seat["seeds_holding"] / 3).all() and (seat["seeds_holding"] / 3 <= seat["ci_high"]).all()
+    mc = pd.read_csv(run / "results/tables/monte_carlo.csv")
+    assert sorted(mc["seed"].unique()) == [0, 1, 2]
+    assert set(mc["study"]) == {"table2", "five_frequency", "seat", "temperature_sweep"}
+    t3 = pd.read_csv(run / "results/tables/table3.csv")
+    for m in ("max_error_kN", "mse_kN2", "mse_raw_kN2", "mse_projected_kN2", "mse_shaped_kN2"):
+        assert (t3[f"{m}_p05"] <= t3[f"{m}_median"]).all() and (t3[f"{m}_median"] <= t3[f"{m}_p95"]).all()
+    assert (t3["mse_kN2"] == t3["mse_shaped_kN2"]).all()  # the headline is seat.demand_definition: shaped
+    passive = pd.read_csv(run / "results/tables/passive_sweep.csv")
+    assert sorted(passive["current_A"].unique()) == [0.0, 0.3, 1.0] and passive["fixed_setting"].sum() == 8
     sweep = pd.read_csv(run / "results/tables/temperature_sweep.csv")
     assert len(sweep) == len(tracking_controllers()) * 3 and sweep["temperature_C"].iloc[0] == 25.0
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
@@ -325,24 +361,27 @@ def test_tables_have_the_promised_columns(run):
     absent = comparison.set_index("id").loc["table1_speed_f0.16"]  # not in the reduced protocol
     assert np.isnan(absent["ours"]) and not absent["within_tolerance"]
     t2_cell = comparison.set_index("id").loc["table2_fig11_max_error", "ours"]
-    assert t2_cell == pytest.approx(t2.loc[0, "max_error_kN"], rel=1e-5)
+    assert t2_cell == pytest.approx(t2.loc[0, "max_error_kN_median"], rel=1e-5)  # the median over the seeds
     t1 = pd.read_csv(run / "results/tables/table1.csv")
     assert list(t1["frequency_Hz"]) == [0.38, 1.66]
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
 
 
+# every Section 4 simulation and seat experiment is repeated over the seeds, and Tables 2-6 carry their statistics
+MONTE_CARLO_RULES = {"monte_carlo_shard", "monte_carlo", "seed_tables", "fig_monte_carlo"}
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
-    "table_markdown",
+    "table_markdown", *MONTE_CARLO_RULES,
 }  # fmt: skip
 REPORT_RULES = {"paper_comparison", "fig_paper_comparison", "claims", "replication_summary", "table_markdown"}
 SEAT_RULES = {
-    "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep",
-    "record_seat", *REPORT_RULES,
+    "passive_sweep", "fig_passive_sweep", "seat_experiments", "seat_temperature_sweep", "fig14", "fig15", "fig16",
+    "fig17", "fig_temperature_sweep", "record_seat", *MONTE_CARLO_RULES, *REPORT_RULES,
 }  # fmt: skip
 FIGURE_RULES = {
     "fig02", "calibration_fit_figure", "fig05", "fig06", "fig07", "fig09", "fig_hidden_layer", "fig11", "fig12",
     "fig_five_frequency", "fig14", "fig15", "fig16", "fig17", "fig_temperature_sweep", "fig_paper_comparison",
+    "fig_monte_carlo", "fig_passive_sweep",
 }  # fmt: skip
 
 
@@ -406,7 +445,10 @@ FIGURE_RULES = {
                 "table_markdown",
                 "claims",
                 "replication_summary",
-            },  # the baseline claims read the five-frequency table
+                *MONTE_CARLO_RULES,
+                "paper_comparison",
+                "fig_paper_comparison",
+            },  # the seeds repeat the five-frequency study; the baseline claims read its table
             {"five_frequency_study"},
         ),
         (
@@ -501,8 +543,9 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     page = (run / "results/REPLICATION.md").read_text()
     comparison = pd.read_csv(run / "results/tables/paper_comparison.csv")
     claims = pd.read_csv(run / "results/tables/claims.csv")
-    within = int(comparison["within_tolerance"].sum())
-    assert f"{within} of {int(comparison['ours'].notna().sum())} numbers the paper reports" in page
+    counted = comparison[comparison["kind"] != "alternative_reading"]  # another reading is not another number
+    within = int(counted["within_tolerance"].sum())
+    assert f"{within} of {int(counted['ours'].notna().sum())} numbers the paper reports" in page
     paper = claims[claims["section"].astype(str) != "baseline"]
     assert f"Of the paper's {len(paper)} qualitative claims: {int((paper['verdict'] == 'holds').sum())} holds" in page
     for quantity in comparison["quantity"]:
@@ -526,6 +569,8 @@ def test_the_report_holds_every_table_and_figure_with_a_caption(run, tmp_path):
     tables = {Path(p).name for p in (run / "results/tables").glob("*.csv")}
     assert tables <= {Path(p).name for p, _ in items}, "a table without a report entry"
     for path, caption in items:
+        if path in STUDY_RESULTS:  # beyond the default DAG: in the report of a run of the study targets
+            continue
         assert Path(path).name in html, path
         first_words = " ".join((ROOT / "workflow/report" / f"{caption}.rst").read_text().split()[:4])
         assert first_words in html, caption

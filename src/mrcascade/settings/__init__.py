@@ -27,6 +27,8 @@ from .sections import (
     HeatingSettings,
     HiddenStudySettings,
     IdentificationSettings,
+    IdentificationStudySettings,
+    InformativeProtocolSettings,
     InverseNetwork,
     LawSettings,
     LinearBlockSettings,
@@ -46,6 +48,7 @@ from .sections import (
     SineProtocol,
     SMCSettings,
     SplitSettings,
+    StructureSettings,
     TemperatureSweepSettings,
     TestbedSettings,
 )
@@ -62,6 +65,8 @@ __all__ = [
     "HeatingSettings",
     "HiddenStudySettings",
     "IdentificationSettings",
+    "IdentificationStudySettings",
+    "InformativeProtocolSettings",
     "InverseNetwork",
     "LawSettings",
     "LinearBlockSettings",
@@ -83,6 +88,7 @@ __all__ = [
     "SimulationSettings",
     "SineProtocol",
     "SplitSettings",
+    "StructureSettings",
     "TemperatureSweepSettings",
     "TestbedSettings",
     "as_params",
@@ -103,6 +109,7 @@ class Settings:
     characteristics: CharacteristicsSettings
     figures: FiguresSettings
     identification: IdentificationSettings
+    identification_study: IdentificationStudySettings
     control: ControlSettings
     simulation: SimulationSettings
     seat: SeatSettings

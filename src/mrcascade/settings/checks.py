@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 
-from ..control.rates import model_rate_factor
+from ..control.rates import model_rate_factor, steps_per_period
+from ..recording_layout import check_views
 from .builder import SettingsError
 
 
@@ -70,6 +71,25 @@ def check_identification(s) -> None:
                             f"protocol.sine test ({', '.join(f'{v:.4g}' for v in speeds)} m/s)")  # fmt: skip
 
 
+def check_identification_study(s) -> None:
+    study = s.identification_study
+    proto = study.protocol
+    for group, needed in (("strokes", proto.STROKE_NEEDED), ("currents", proto.CURRENT_NEEDED)):
+        for name, spec in getattr(proto, group).items():
+            key = f"identification_study.protocol.{group}.{name}"
+            missing = [k for k in needed[spec["kind"]] if k not in spec]
+            if missing:
+                raise SettingsError(f"config key {key}: a {spec['kind']} entry needs {missing}")
+            for pair in ("band_Hz", "hold_s", "range_A"):
+                if pair in spec and spec[pair][0] >= spec[pair][1]:
+                    raise SettingsError(f"config key {key}.{pair}: the first value must be below the second")
+    if proto.ramp_s >= proto.duration_s:
+        raise SettingsError("config key identification_study.protocol.ramp_s: must be below its duration_s")
+    gru = study.structures.gru
+    if gru.check_every > gru.epochs:
+        raise SettingsError("config key identification_study.structures.gru.check_every: must not exceed its epochs")
+
+
 def check_simulation(s) -> None:
     sim = s.simulation
     if sim.current_range_A[0] >= sim.current_range_A[1]:
@@ -98,6 +118,11 @@ def check_seat(s) -> None:
             raise SettingsError(f"config key seat.roads.{name}: a {road.kind} road needs {missing}")
         if road.settle_s >= road.duration_s:
             raise SettingsError(f"config key seat.roads.{name}.settle_s: must be below its duration_s")
+    lo, hi = s.simulation.current_range_A
+    outside = [i for i in seat.passive.sweep_currents_A if not lo <= i <= hi]
+    if outside:
+        raise SettingsError(f"config key seat.passive.sweep_currents_A: {outside} outside simulation.current_range_A "
+                            f"[{lo:g}, {hi:g}] A")  # fmt: skip
 
 
 def check_rates(s) -> None:
@@ -106,11 +131,46 @@ def check_rates(s) -> None:
     except ValueError as err:
         raise SettingsError(f"config key control.rate_Hz: {err} (model sample time = identification.decimate / "
                             "testbed.sensors.rate_Hz)") from None  # fmt: skip
+    step = 1.0 / s.control.rate_Hz
+    for name, cfg in s.control.lower_levels.items():
+        if "rate_Hz" not in cfg:
+            continue
+        key = f"control.lower_levels.{name}.rate_Hz"
+        try:
+            n = steps_per_period(1.0 / float(cfg["rate_Hz"]), step, key)
+        except ValueError:
+            raise SettingsError(f"config key {key}: {cfg['rate_Hz']:g} Hz is not a whole number of control.rate_Hz "
+                                f"steps ({s.control.rate_Hz:g} Hz)") from None  # fmt: skip
+        periods = {
+            "the model period": s.model_sample_time_s / step,
+            "the DAQ period": s.control.rate_Hz / s.daq_rate_Hz,
+        }
+        bad = [what for what, m in periods.items() if abs(m / n - round(m / n)) > 1e-9]
+        if bad:
+            raise SettingsError(f"config key {key}: {' and '.join(bad)} must be a whole number of its periods")
     if not math.isfinite(s.model_sample_time_s):
         raise SettingsError("config key identification.decimate: the model sample time is not finite")
 
 
-CHECKS = (check_protocol, check_figures, check_identification, check_simulation, check_seat, check_rates)
+def check_recordings(s) -> None:
+    rec = s.recordings
+    for key in ("views", "identification_views", "simulation_views", "seat_views"):
+        try:
+            check_views(getattr(rec, key), rec.units, where=f"config key recordings.{key}")
+        except ValueError as err:  # names a channel without a unit, a view of two units, a channel in two views
+            raise SettingsError(f"{err} (units: recordings.units)") from None
+
+
+CHECKS = (
+    check_protocol,
+    check_figures,
+    check_identification,
+    check_identification_study,
+    check_simulation,
+    check_seat,
+    check_rates,
+    check_recordings,
+)
 
 
 def check(settings) -> None:

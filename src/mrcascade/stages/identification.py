@@ -42,7 +42,7 @@ from ..identification.linear_block import (
 )
 from ..identification.linear_block import identify_linear_block as identify_block
 from ..identification.network_io import data_fingerprint
-from ..recording import present_views, write_recording
+from ..recording import write_recording
 from ..settings import ForwardTraining, InverseNetwork, LinearBlockSettings, SplitSettings, from_mapping, pick
 from ..tables import read_reference_values, reference, write_table
 from ..testbed.calibration import measured_validation
@@ -146,19 +146,20 @@ def identify_linear_block(input, output, params) -> None:
 
 
 def hammerstein_validation(input, output, params) -> None:
-    """Free run of the composed model on the tests at the validation peak speed (Section 2.3, Fig. 7)."""
+    """The composed model in free run and one step ahead on the tests at the validation peak speed (Section 2.3,
+    Fig. 7; the paper does not say which, ERRATA.md E34)."""
     cfg = params.identification
     frame = peak_speed_tests(model_data(read_parquet(input.data), cfg["decimate"]).frame,
                              cfg["validation"]["peak_speed_m_s"])  # fmt: skip
     model = HammersteinModel(forward_network(input.forward), load_linear_block(input.linear))
-    resp = model.simulate(frame)
-    errors = validation_errors(frame, resp)
+    resp, one_step = model.simulate(frame), model.one_step(frame)
+    errors = validation_errors(frame, resp, one_step)
     ref = read_reference_values(input.reference)
     errors["paper_max_error_kN"] = reference(ref, "fig7_max_error")
     errors["paper_mse_kN2"] = reference(ref, "fig7_mse")
     write_table(errors, output.csv)
     out = frame[["test_id", "current_level_A", "time_s", "displacement_m", "velocity_m_s", "force_N"]].copy()
-    out["static_N"], out["hammerstein_N"] = resp.static_N, resp.force_N
+    out["static_N"], out["hammerstein_N"], out["one_step_N"] = resp.static_N, resp.force_N, one_step
     with atomic_write(output.predictions) as tmp:
         out.to_parquet(tmp, index=False)
 
@@ -227,5 +228,5 @@ def train_inverse_model(input, output, params) -> None:
 def record_predictions(input, output, params) -> None:
     """A predictions file (long format, one row per sample) as a rerun recording."""
     frame = pd.read_parquet(input[0])
-    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}",
-                    views=present_views(params.views, frame))  # fmt: skip
+    write_recording(frame, output[0], application_id=f"mrcascade-{Path(output[0]).stem}", units=params.units,
+                    views=params.views, conditions=params.conditions)  # fmt: skip
