@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import copy
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -15,9 +17,11 @@ from mrcascade.data import DamperData
 from mrcascade.identification.bpnet import BPNetwork
 from mrcascade.identification.features import FORWARD_INPUTS, forward_features
 from mrcascade.identification.scaling import MinMaxScaler
+from mrcascade.regeneration import copy_checkout
 
 ROOT = Path(__file__).resolve().parents[1]
 MEASURED = ROOT / "resources" / "mr-damper-measured"
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 
 # Property tests (tests/test_properties.py) draw the same examples on every run of the same command
 # and on every machine: a failure in CI is a failure on a developer's machine.  (Hypothesis also draws
@@ -72,3 +76,16 @@ def random_frame():
 def random_net():
     """``random_net(frame, q, seed)``: a random forward network scaled to ``frame``."""
     return _random_net
+
+
+@pytest.fixture(scope="session")
+def replicated_copy(tmp_path_factory) -> Path:
+    """The full default replication from an empty ``results/``, run once per session (about 5 minutes on two
+    cores) in a copy of the checkout without its results, as ``python3 workflow/run.py replicate`` runs it.
+    Tests that change files work on a :func:`clone_run` of it."""
+    copy = copy_checkout(ROOT, tmp_path_factory.mktemp("replication") / "checkout")
+    cmd = [str(SNAKEMAKE), "--snakefile", str(copy / "Snakefile"), "--directory", str(copy),
+           "--profile", str(copy / "profiles" / "default")]  # fmt: skip
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=2400)
+    assert proc.returncode == 0, f"snakemake failed ({proc.returncode}):\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    return copy

@@ -18,8 +18,8 @@ rule calibrate_testbed:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=30,
+        mem_mb=1400,
+        runtime=6,
     script:
         "../scripts/calibrate_testbed.py"
 
@@ -40,8 +40,8 @@ rule heat_testbed:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1300,
+        runtime=5,
     script:
         "../scripts/heat_testbed.py"
 
@@ -62,8 +62,8 @@ rule generate_data:
     priority: 10  # on the critical path: the studies and figures fill the other core
     threads: 2
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=1500,
+        runtime=5,
     script:
         "../scripts/generate_data.py"
 
@@ -83,8 +83,8 @@ rule record_data:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=1500,
+        runtime=5,
     script:
         "../scripts/record_data.py"
 
@@ -106,8 +106,8 @@ rule validate_measured:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1400,
+        runtime=5,
     script:
         "../scripts/validate_measured.py"
 
@@ -126,7 +126,7 @@ rule table1:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/table1.py"
@@ -152,7 +152,7 @@ rule testbed_characteristics:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=2000,
+        mem_mb=1300,
         runtime=5,
     script:
         "../scripts/testbed_characteristics.py"
@@ -174,7 +174,7 @@ rule fig02:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig02.py"
@@ -194,7 +194,7 @@ rule calibration_fit_figure:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/calibration_fit_figure.py"

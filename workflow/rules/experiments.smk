@@ -24,8 +24,8 @@ rule passive_sweep:
     priority: 10  # on the critical path: the experiments and the seeds wait for the passive baselines
     threads: 2
     resources:
-        mem_mb=2000,
-        runtime=10,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/passive_sweep.py"
 
@@ -53,8 +53,8 @@ rule seat_experiments:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=4000,
-        runtime=10,
+        mem_mb=3100,
+        runtime=7,
     script:
         "../scripts/seat_experiments.py"
 
@@ -80,8 +80,8 @@ rule seat_temperature_sweep:
         "../../envs/environment.yaml"
     threads: 2
     resources:
-        mem_mb=3000,
-        runtime=10,
+        mem_mb=1900,
+        runtime=5,
     script:
         "../scripts/seat_temperature_sweep.py"
 
@@ -103,7 +103,7 @@ rule fig14:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -126,7 +126,7 @@ rule fig15:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1400,
         runtime=5,
     script:
         "../scripts/fig_seat_tracking.py"
@@ -149,7 +149,7 @@ rule fig16:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_seat_bumps.py"
@@ -172,7 +172,7 @@ rule fig17:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1200,
         runtime=5,
     script:
         "../scripts/fig_seat_bumps.py"
@@ -193,7 +193,7 @@ rule fig_temperature_sweep:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=2000,
+        mem_mb=1100,
         runtime=5,
     script:
         "../scripts/fig_temperature_sweep.py"
@@ -215,7 +215,7 @@ rule record_seat:
         "../../envs/environment.yaml"
     threads: 1
     resources:
-        mem_mb=3000,
+        mem_mb=2000,
         runtime=5,
     script:
         "../scripts/record_simulation.py"
