@@ -24,7 +24,7 @@ from ..identification.inverse import identification_errors, identify_inverse
 from ..identification.network_io import data_fingerprint
 from ..identification.study import closed_loop_rows, evaluation_sets, open_loop_rows, study_table
 from ..informative import InformativeProtocol, generate_informative
-from ..seat.experiments import build_roads, comfort_table, paper_tables, run_experiments
+from ..seat.experiments import CONDITIONS, Experiment, build_roads, comfort_table, paper_tables, run_experiments
 from ..settings import (
     ForwardTraining,
     InformativeProtocolSettings,
@@ -43,6 +43,7 @@ from .simulation import tracking_setup
 log = logging.getLogger(__name__)
 
 SMALL_STROKES = ("lockup", "small", "slow_legs")  # the informative strokes of at most 5 mm, where the seat works
+TRACKING_LOWER = ("cascade", "olc_im")  # the lower levels of Tables 3-6, the study's closed loop on the seat rig
 
 
 def generate_informative_data(input, output, params) -> None:
@@ -104,7 +105,8 @@ def train_informative_inverse(input, output, params) -> None:
 
 def study_closed_loop(input, output, params) -> None:
     """One model's closed loop: Table 2 on its Hammerstein model (cascade and OLC-IM) and the seat experiments
-    on the testbed (every lower level; Tables 3-6 and the ride comfort on the table roads), single runs."""
+    on the testbed (the cascade and OLC-IM at both temperatures on the table roads: Tables 3-6 and the cascade's
+    ride comfort), single runs."""
     setup = tracking_setup(input, params)
     references = {name: from_mapping(ReferenceSettings, spec, f"simulation.references.{name}")
                   for name, spec in params.simulation["references"].items()}  # fmt: skip
@@ -116,12 +118,13 @@ def study_closed_loop(input, output, params) -> None:
                                            model_sample_time_s=params.model_sample_time_s))  # fmt: skip
     seat = seat_settings(params)
     roads = {name: seat.roads[name] for name in seat.table_roads}
-    runs = run_experiments(rig, build_roads(roads, float(params.control["rate_Hz"]), params.seed),
-                           temperatures(rig.testbed, input.hot_state), params.seed)  # fmt: skip
-    settle = {name: r.settle_s for name, r in roads.items()}
-    tables = paper_tables(runs, list(seat.table_roads), settle, ref)
-    rows = closed_loop_rows(params.model, t2[["signal", "controller", "max_error_kN", "mse_kN2"]], tables,
-                            comfort_table(runs, settle))  # fmt: skip
+    todo = [Experiment(condition, road, lower) for condition in CONDITIONS for lower in TRACKING_LOWER
+            for road in seat.table_roads]  # fmt: skip
+    _, runs = run_experiments(rig, build_roads(roads, float(params.control["rate_Hz"]), params.seed),
+                              temperatures(rig.testbed, input.hot_state), params.seed, todo,
+                              {name: r.settle_s for name, r in roads.items()}, seat.demand_definition)  # fmt: skip
+    rows = closed_loop_rows(params.model, t2[["signal", "controller", "max_error_kN", "mse_kN2"]],
+                            paper_tables(runs, list(seat.table_roads)), comfort_table(runs))  # fmt: skip
     write_table(pd.DataFrame(rows), output[0])
 
 
