@@ -31,6 +31,7 @@ identification:
       max_epochs: 3
   hidden_study:
     sizes: [3, 12]
+    seeds: [1, 2]             # two seeds: results/tables/hidden_layer_seeds.csv still gathers more than one
     free_run:
       max_epochs: 2
 characteristics:
@@ -56,3 +57,16 @@ seat:
 monte_carlo:
   seeds: 3                    # two shards: the gather reads more than one
   seeds_per_shard: 2
+identification_study:
+  # The study targets (not in the default DAG) on a small scale: every stroke and current programme kept
+  # (the evaluation sets need the small strokes), shorter tests, few epochs, two candidates in each lag grid
+  # so that the selection on validation has a choice, a tiny GRU.
+  protocol:
+    duration_s: 2.0
+    ramp_s: 0.25
+  structures:
+    one_step: {max_epochs: 10, max_fail: 6}
+    free_run: {max_epochs: 2, max_fail: 20}
+    narx: {exogenous_lags: [1, 2], output_lags: [1], n_hidden: [4]}
+    latent: {exogenous_lags: [1], latent_states: [1], n_hidden: [3, 4]}
+    gru: {hidden: [4], window: 40, epochs: 10, check_every: 5}

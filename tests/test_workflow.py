@@ -576,3 +576,128 @@ def test_the_report_holds_every_table_and_figure_with_a_caption(run, tmp_path):
         assert Path(path).name in html, path
         first_words = " ".join((ROOT / "workflow/report" / f"{caption}.rst").read_text().split()[:4])
         assert first_words in html, caption
+
+
+# The study targets, beyond the default DAG (``results/tables/hidden_layer_seeds.csv`` and STUDY_RESULTS), built
+# on the reduced configuration in the default DAG's working folder after it (about 3 minutes on two quiet cores).
+STUDY_TARGETS = ["results/tables/hidden_layer_seeds.csv", *STUDY_RESULTS]
+STUDY_TIMEOUT_S = 1500  # the default DAG and the study targets, if a study test is the first of the module to run
+FAMILIES = ["paper", "paper_study", "narx", "latent", "gru"]
+TESTBED_SETS = ["paper_test", "informative_test", "small_strokes_test", "current_steps", "withheld_frequency"]
+
+
+@pytest.fixture(scope="module")
+def study(run) -> Path:
+    snakemake(run, *STUDY_TARGETS, timeout=STUDY_TIMEOUT_S)
+    return run
+
+
+def finite(frame: pd.DataFrame) -> bool:
+    return bool(np.isfinite(frame.to_numpy(dtype=float)).all())
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_study_targets_are_built_and_up_to_date_after_their_run(study):
+    missing = [p for p in STUDY_TARGETS if not (study / p).is_file() or (study / p).stat().st_size == 0]
+    assert not missing
+    assert not list(study.rglob("*.tmp-*")), "a temporary file was left behind"
+    proc = snakemake(study, "-n", *STUDY_TARGETS)
+    assert "Nothing to be done" in proc.stdout + proc.stderr
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_hidden_layer_seeds_has_one_row_per_size_over_both_seeds(study):
+    seeds = pd.read_csv(study / "results/tables/hidden_layer_seeds.csv")
+    stats = [f"nrmse_free_run_{part}_{s}" for part in ("validation", "test") for s in ("mean", "std", "min", "max")]
+    assert list(seeds.columns) == ["n_hidden", "seeds", "seeds_selected", *stats]
+    assert seeds["n_hidden"].tolist() == [3, 12] and (seeds["seeds"] == 2).all()
+    assert seeds["seeds_selected"].sum() == 2  # each seed selects exactly one size
+    assert finite(seeds[stats]) and (seeds[stats] > 0).all().all()
+    for part in ("validation", "test"):
+        low, mean, high = (seeds[f"nrmse_free_run_{part}_{s}"] for s in ("min", "mean", "max"))
+        assert ((low <= mean + 1e-12) & (mean <= high + 1e-12)).all()
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_identification_study_sets_both_models_side_by_side_open_and_closed_loop(study):
+    table = pd.read_csv(study / "results/tables/identification_study.csv")
+    models = ["paper_protocol", "informative_protocol"]
+    assert list(table.columns) == ["group", "case", "measure", "unit", *models, "ratio", "lower"]
+    assert set(table["group"]) == {"open loop", "closed loop, Table 2 (Hammerstein model)",
+                                   "closed loop, seat rig (testbed)"}  # fmt: skip
+    assert not table.duplicated(["group", "case", "measure"]).any()
+    assert finite(table[[*models, "ratio"]]) and (table[models] > 0).all().all()
+    np.testing.assert_allclose(table["ratio"], table["informative_protocol"] / table["paper_protocol"], rtol=1e-5)
+    lower = np.where(table["informative_protocol"] < table["paper_protocol"], "informative", "paper")
+    differ = ~np.isclose(table["informative_protocol"], table["paper_protocol"], rtol=1e-5)
+    assert (table["lower"][differ] == lower[differ]).all()
+    opened = table[table["group"] == "open loop"]
+    assert {"paper protocol, test segments", "informative protocol, test segments",
+            "informative protocol, small strokes, test segments", "current-step tests (whole)",
+            "withheld stroke frequency, test segments"} == set(opened["case"])  # fmt: skip
+    seat = table[table["group"] == "closed loop, seat rig (testbed)"]["case"]
+    for name in ("table3 (cascade, room)", "table4 (olc_im, room)", "table5 (cascade, hot)", "table6 (olc_im, hot)"):
+        assert seat.str.startswith(name).any(), name
+    assert (table["group"] == "closed loop, Table 2 (Hammerstein model)").sum() >= 4
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_model_structures_select_each_family_on_validation_and_score_only_the_pick(study):
+    table = pd.read_csv(study / "results/tables/model_structures.csv")
+    scores = ["validation_score", "validation_free_run", "validation_worst"]
+    tests = ["test_free_run", "test_worst"]
+    sets = [f"{s}_{m}" for s in TESTBED_SETS for m in ("free_run", "worst")]
+    heldout = ["heldout_files_free_run", "heldout_files_median", "heldout_files_worst"]
+    assert list(table.columns) == ["data", "family", "structure", "n_parameters", "selected", *scores,
+                                   "validation_one_step", *tests, "test_one_step", *sets, *heldout, "epochs",
+                                   "training_time_s"]  # fmt: skip
+    assert set(table["data"]) == {"testbed", "measured"}
+    for (data, family), rows in table.groupby(["data", "family"]):
+        assert rows["selected"].sum() == 1, (data, family)
+        pick = rows.loc[rows["selected"]].iloc[0]
+        assert pick["validation_score"] == rows["validation_score"].min(), (data, family)  # on validation only
+        assert rows.loc[~rows["selected"], [*tests, *sets, *heldout]].isna().all().all(), (data, family)
+    for data in ("testbed", "measured"):
+        assert table.loc[table["data"] == data, "family"].drop_duplicates().tolist() == FAMILIES
+    for data in ("testbed", "measured"):
+        rows = table[table["data"] == data].groupby("family").size()
+        assert (rows[["narx", "latent"]] == 2).all() and (rows[["paper", "paper_study", "gru"]] == 1).all()
+    picked = table[table["selected"]]
+    assert finite(table[scores]) and finite(picked[tests])
+    assert finite(picked.loc[picked["data"] == "testbed", sets])
+    assert finite(picked.loc[picked["data"] == "measured", heldout])
+    assert (table["training_time_s"] > 0).all() and (table["epochs"] >= 1).all() and (table["n_parameters"] > 0).all()
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_measured_validation_structures_add_each_familys_pick_to_the_measured_validation(study):
+    base = pd.read_csv(study / "results/tables/measured_validation.csv")
+    table = pd.read_csv(study / "results/tables/measured_validation_structures.csv")
+    added = [f"nrmse_{f}_free_run" for f in FAMILIES]
+    assert list(table.columns) == [*base.columns, *added]
+    pd.testing.assert_frame_equal(table[base.columns], base)
+    assert len(table) == 2 and finite(table[added]) and (table[added] > 0).all().all()
+    picks = pd.read_csv(study / "results/tables/model_structures.csv")
+    picks = picks[(picks["data"] == "measured") & picks["selected"]].set_index("family")
+    np.testing.assert_allclose(table[added].max().to_numpy(), picks.loc[FAMILIES, "heldout_files_worst"], rtol=1e-5)
+
+
+@pytest.mark.timeout(STUDY_TIMEOUT_S)
+def test_measured_learning_curve_retrains_the_best_measured_structure(study):
+    curve = pd.read_csv(study / "results/tables/measured_learning_curve.csv")
+    base = pd.read_csv(study / "results/tables/measured_validation.csv")
+    files = [f"nrmse_{Path(f).stem}" for f in base["file"]]
+    measures = ["heldout_free_run", "heldout_median", "heldout_worst"]
+    assert list(curve.columns) == ["axis", "step", "structure", "tests", "samples", *measures, *files]
+    assert curve["axis"].tolist() == ["conditions"] * 3 + ["duration"] * 3 + ["both"]
+    structures = pd.read_csv(study / "results/tables/model_structures.csv")
+    measured = structures[structures["data"] == "measured"]
+    best = measured.loc[measured["validation_score"].idxmin(), "structure"]
+    assert (curve["structure"] == best).all()  # the lowest validation score over every family
+    assert curve.loc[curve["axis"] == "conditions", "tests"].tolist() == [2, 4, 6]  # two currents per condition
+    assert (curve.loc[curve["axis"] != "conditions", "tests"] == 8).all()
+    for axis in ("conditions", "duration"):
+        assert curve.loc[curve["axis"] == axis, "samples"].is_monotonic_increasing
+    assert curve["samples"].iloc[-1] == curve["samples"].max()
+    assert finite(curve[[*measures, *files]]) and (curve[measures] > 0).all().all()
+    np.testing.assert_allclose(curve["heldout_worst"], curve[files].max(axis=1), rtol=1e-5)
