@@ -642,7 +642,7 @@ def test_identification_study_sets_both_models_side_by_side_open_and_closed_loop
 
 
 @pytest.mark.timeout(STUDY_TIMEOUT_S)
-def test_model_structures_select_each_family_on_validation_and_score_only_the_pick(study):
+def test_study_model_structures_select_each_family_on_validation_and_score_only_the_pick(study):
     table = pd.read_csv(study / "results/tables/model_structures.csv")
     scores = ["validation_score", "validation_free_run", "validation_worst"]
     tests = ["test_free_run", "test_worst"]
@@ -670,7 +670,7 @@ def test_model_structures_select_each_family_on_validation_and_score_only_the_pi
 
 
 @pytest.mark.timeout(STUDY_TIMEOUT_S)
-def test_measured_validation_structures_add_each_familys_pick_to_the_measured_validation(study):
+def test_study_measured_validation_structures_add_each_familys_pick(study):
     base = pd.read_csv(study / "results/tables/measured_validation.csv")
     table = pd.read_csv(study / "results/tables/measured_validation_structures.csv")
     added = [f"nrmse_{f}_free_run" for f in FAMILIES]
@@ -683,7 +683,7 @@ def test_measured_validation_structures_add_each_familys_pick_to_the_measured_va
 
 
 @pytest.mark.timeout(STUDY_TIMEOUT_S)
-def test_measured_learning_curve_retrains_the_best_measured_structure(study):
+def test_study_learning_curve_retrains_the_best_measured_structure(study):
     curve = pd.read_csv(study / "results/tables/measured_learning_curve.csv")
     base = pd.read_csv(study / "results/tables/measured_validation.csv")
     files = [f"nrmse_{Path(f).stem}" for f in base["file"]]
