@@ -571,7 +571,7 @@ def test_the_report_holds_every_table_and_figure_with_a_caption(run, tmp_path):
     tables = {Path(p).name for p in (run / "results/tables").glob("*.csv")}
     assert tables <= {Path(p).name for p, _ in items}, "a table without a report entry"
     for path, caption in items:
-        if path in STUDY_RESULTS:  # beyond the default DAG: in the report of a run of the study targets
+        if path in STUDY_TARGETS:  # beyond the default DAG: in the report of a run of the study targets
             continue
         assert Path(path).name in html, path
         first_words = " ".join((ROOT / "workflow/report" / f"{caption}.rst").read_text().split()[:4])
