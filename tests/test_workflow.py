@@ -327,7 +327,8 @@ def test_tables_have_the_promised_columns(run):
                                                                       for c in controllers]  # fmt: skip
     cas = t2[t2["controller"] == "cascade"]
     np.testing.assert_allclose(cas["paper_max_error_kN"], [0.0725, 0.0536])
-    np.testing.assert_allclose(cas["ratio_mse_kN2"], cas["mse_kN2"] / cas["paper_mse_kN2"], rtol=1e-5)  # %.6g
+    ratio = cas["mse_kN2_median"] / cas["paper_mse_kN2"]  # the median over the seeds against the paper (%.6g)
+    np.testing.assert_allclose(cas["ratio_mse_kN2"], ratio, rtol=1e-5)
     assert t2["outside_band_pct"].between(0, 100).all() and (t2["max_error_kN"] > 0).all()
     motion = pd.read_csv(run / "results/tables/section4_motion.csv")
     assert motion.groupby("signal")["chosen"].sum().tolist() == [1, 1]
@@ -369,8 +370,10 @@ def test_tables_have_the_promised_columns(run):
     np.testing.assert_allclose(t1["max_speed_m_s"], [0.131, 0.524], rtol=0.03)
 
 
-# every Section 4 simulation and seat experiment is repeated over the seeds, and Tables 2-6 carry their statistics
-MONTE_CARLO_RULES = {"monte_carlo_shard", "monte_carlo", "seed_tables", "fig_monte_carlo"}
+# every Section 4 simulation and seat experiment is repeated over the seeds, and Tables 2-6, the five-frequency and
+# temperature-sweep tables carry their statistics (so their figures are redrawn)
+MONTE_CARLO_RULES = {"monte_carlo_shard", "monte_carlo", "seed_tables", "fig_monte_carlo", "fig_five_frequency",
+                     "fig_temperature_sweep", "table_markdown"}  # fmt: skip
 SIMULATION_RULES = {
     "section4_simulation", "five_frequency_study", "fig11", "fig12", "fig_five_frequency", "record_simulation",
     "table_markdown", *MONTE_CARLO_RULES,
@@ -557,7 +560,7 @@ def test_the_summary_page_holds_the_comparison_the_claims_the_figures_and_the_wh
     for entry in re.findall(r"^### (E\d+)\.", (ROOT / "ERRATA.md").read_text(), flags=re.M):
         assert f"#### {entry}." in page, entry
     links = re.findall(r"^- \[\w+\]\(([^)]+)\)$", page, flags=re.M)
-    assert len(links) == 16
+    assert len(links) == 18  # the paper's figures and ours, the Monte Carlo and the passive sweep among them
     assert all((run / "results" / link).resolve().is_file() for link in links)
 
 
